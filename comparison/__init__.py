@@ -1,0 +1,1 @@
+"""Cross-engine study of granular fragmentation: scenes, run output, engines, diffs, reports."""

@@ -1,0 +1,53 @@
+"""The one interface every engine plug-in implements: run a scene into a folder, say its version."""
+import os
+import subprocess
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass
+class RunResult:
+    engine: str
+    out: Path
+    returncode: int
+    stderr: str
+    wall_seconds: float
+
+    @property
+    def bad_input(self):
+        return self.returncode == 2
+
+
+class Engine:
+    """A plug-in: subclasses set `name` and implement `command`, `version`, `unavailable`."""
+
+    name = ""
+    description = ""
+
+    def unavailable(self):
+        """None when the engine can run here, else why not (one line)."""
+        raise NotImplementedError
+
+    def version(self):
+        raise NotImplementedError
+
+    def command(self, scene, out, sets=()):
+        """The argv that runs `scene` into `out` with `--set` overrides."""
+        raise NotImplementedError
+
+    def env(self):
+        return dict(os.environ)
+
+    def run(self, scene, out, sets=(), timeout=None, quiet=False):
+        t0 = time.perf_counter()
+        p = subprocess.run(self.command(Path(scene), Path(out), sets), env=self.env(),
+                           stdout=subprocess.DEVNULL if quiet else None,
+                           stderr=subprocess.PIPE, text=True, timeout=timeout)
+        if not quiet and p.stderr:
+            print(p.stderr, end="", flush=True)
+        return RunResult(self.name, Path(out), p.returncode, p.stderr, time.perf_counter() - t0)
+
+
+def set_args(sets):
+    return [a for s in sets for a in ("--set", s)]

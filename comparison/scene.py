@@ -1,0 +1,267 @@
+"""Scene format v1: read a TOML scene, apply --set overrides, validate against the schema.
+
+The same rules, in the same order, are implemented by reference_solver/src/scene.cpp
+from the same scenes/schema.toml; tests/invalid_scenes/ holds the files both reject.
+Order: TOML syntax, overrides, unknown tables/keys, types and bounds, required keys,
+table groups, cross-key bounds, grains file, grain geometry.
+"""
+import hashlib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import overrides as ov
+from . import schema as sch
+from .errors import SceneError, show
+from .grain_checks import check_geometry, read_grains_csv
+
+TYPE_NAMES = {"string": "a string", "number": "a number", "integer": "an integer",
+              "boolean": "a boolean", "number-array": "an array of numbers"}
+
+
+@dataclass
+class Scene:
+    path: Path
+    sha256: str
+    overrides: list
+    values: dict                      # dotted path -> value, defaults applied; unset keys absent
+    present_tables: set
+    grains: dict                      # x, y, radius as float64 arrays
+    grains_file: Path | None = None
+    grains_sha256: str | None = None
+    warnings: list = field(default_factory=list)
+
+    def __getitem__(self, path):
+        return self.values[path]
+
+    def get(self, path, default=None):
+        return self.values.get(path, default)
+
+    def has(self, table):
+        return table in self.present_tables
+
+    @property
+    def name(self):
+        return self.values["name"]
+
+
+def _is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _check_type(key, value, err):
+    t = key.type
+    ok = {"string": isinstance(value, str),
+          "boolean": isinstance(value, bool),
+          "integer": isinstance(value, int) and not isinstance(value, bool),
+          "number": _is_number(value),
+          "number-array": isinstance(value, list) and all(_is_number(x) for x in value)}[t]
+    if not ok:
+        if t == "number-array" and isinstance(value, list):
+            bad = next(x for x in value if not _is_number(x))
+            raise err(key.path, f"expected an array of numbers, got an item {show(bad)}")
+        raise err(key.path, f"expected {TYPE_NAMES[t]}, got {show(value)}")
+    if t == "number" and not math.isfinite(value):
+        raise err(key.path, f"expected a finite number, got {show(value)}")
+    if t == "number-array" and not all(math.isfinite(x) for x in value):
+        raise err(key.path, "expected finite numbers")
+
+
+def _check_bounds(key, value, err):
+    c = key.checks
+    what = TYPE_NAMES[key.type]
+    if "choices" in c and value not in c["choices"]:
+        raise err(key.path, "expected one of " + ", ".join(show(x) for x in c["choices"])
+                  + f", got {show(value)}")
+    for name, op, ok in (("min", ">=", lambda v, b: v >= b), ("max", "<=", lambda v, b: v <= b),
+                         ("greater_than", ">", lambda v, b: v > b),
+                         ("less_than", "<", lambda v, b: v < b)):
+        if name in c and not ok(value, c[name]):
+            raise err(key.path, f"expected {what} {op} {show(c[name])}, got {show(value)}")
+    if key.type != "number-array":
+        return
+    n = len(value)
+    if "length" in c and n != c["length"]:
+        raise err(key.path, f"expected an array of {c['length']} numbers, got {n}")
+    if "min_length" in c and n < c["min_length"]:
+        raise err(key.path, f"expected at least {c['min_length']} numbers, got {n}")
+    for name, op, ok in (("each_min", ">=", lambda v, b: v >= b),
+                         ("each_max", "<=", lambda v, b: v <= b),
+                         ("each_greater_than", ">", lambda v, b: v > b)):
+        if name in c:
+            for i, x in enumerate(value):
+                if not ok(x, c[name]):
+                    raise err(key.path, f"item {i}: expected a number {op} {show(c[name])}, "
+                                        f"got {show(x)}")
+    if c.get("increasing"):
+        for i in range(1, n):
+            if not value[i] > value[i - 1]:
+                raise err(key.path, f"item {i}: expected increasing values, got {show(value[i])} "
+                                    f"after {show(value[i - 1])}")
+
+
+def _walk_unknown(schema, node, table, err):
+    """Every key and table in the file must be declared."""
+    known_keys = schema.keys_in(table)
+    known_tables = schema.subtables_of(table)
+    for name, value in node.items():
+        path = f"{table}.{name}" if table else name
+        if name in known_tables:
+            if not isinstance(value, dict):
+                raise err(path, f"expected a table, got {show(value)}")
+            _walk_unknown(schema, value, path, err)
+        elif name in known_keys:
+            if isinstance(value, dict):
+                raise err(path, f"expected {TYPE_NAMES[known_keys[name].type]}, got a table")
+        else:
+            known = sorted(known_keys) + sorted(f"[{t}]" for t in known_tables)
+            kind = "table" if isinstance(value, dict) else "key"
+            raise err(path, f"unknown {kind} (known here: {', '.join(known)})")
+
+
+def _lookup(raw, path):
+    node = raw
+    for part in path.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return None, False
+        node = node[part]
+    return node, True
+
+
+def _table_present(schema, raw, table):
+    return table == "" or _lookup(raw, table)[1]
+
+
+def _resolve(schema, raw, path, seen=()):
+    """Value of a key after defaults; None when unset or not applicable."""
+    key = schema.keys[path]
+    value, given = _lookup(raw, path)
+    table = schema.tables[key.table]
+    if not _table_present(schema, raw, key.table) and not table.defaults_when_absent:
+        return None
+    if key.when and not _applies(schema, raw, key, seen):
+        return None
+    return value if given else key.default
+
+
+def _applies(schema, raw, key, seen=()):
+    if not key.when or key.path in seen:
+        return True
+    cond = _resolve(schema, raw, key.when["key"], seen + (key.path,))
+    return cond == key.when["equals"]
+
+
+def validate_raw(raw, file, origins=(), schema=None):
+    """Validates a parsed scene dict; returns (values, present_tables, warnings)."""
+    schema = schema or sch.load()
+    origins = dict(origins)
+
+    def err(path, message):
+        return SceneError(file, path, message, origins.get(path))
+
+    _walk_unknown(schema, raw, "", err)
+
+    present = {t for t in schema.tables if _table_present(schema, raw, t)}
+    for t in schema.tables.values():
+        if t.required and t.path not in present:
+            raise SceneError(file, None, f"[{t.path}]: missing table (required: {t.doc})")
+
+    for key in schema.keys.values():
+        value, given = _lookup(raw, key.path)
+        if given:
+            _check_type(key, value, err)
+            _check_bounds(key, value, err)
+
+    values, warnings = {}, []
+    for key in schema.keys.values():
+        value, given = _lookup(raw, key.path)
+        table_on = key.table in present or schema.tables[key.table].defaults_when_absent
+        if not table_on:
+            continue
+        if key.when and not _applies(schema, raw, key):
+            if given:
+                cond = key.when
+                warnings.append(f"{SceneError(file, key.path, '')}ignored: applies only when "
+                                f"{cond['key']} = {show(cond['equals'])}")
+            continue
+        if given:
+            values[key.path] = value
+        elif key.default is not None:
+            values[key.path] = key.default
+        elif key.required and key.table in present and not schema.tables[key.table].one_of:
+            unit = f", {key.unit}" if key.unit else ""
+            raise err(key.path, f"missing (required{unit}: {key.doc})")
+
+    for t in schema.tables.values():
+        if t.path not in present:
+            continue
+        node, _ = _lookup(raw, t.path) if t.path else (raw, True)
+        if t.one_of:
+            given = [g for g in t.one_of if any(k in node for k in g)]
+            groups = " or ".join("(" + ", ".join(g) + ")" for g in t.one_of)
+            if len(given) != 1:
+                raise SceneError(file, None, f"[{t.path}]: expected exactly one of {groups}")
+            missing = [k for k in given[0] if k not in node]
+            if missing:
+                raise err(f"{t.path}.{missing[0]}", "missing (given with "
+                          + ", ".join(k for k in given[0] if k in node) + ")")
+        lengths = {k: len(node[k]) for k in t.same_length if k in node}
+        if len(set(lengths.values())) > 1:
+            first = t.same_length[0]
+            other = next(k for k in lengths if lengths[k] != lengths[first])
+            raise err(f"{t.path}.{other}", f"expected {lengths[first]} numbers like "
+                      f"{first}, got {lengths[other]}")
+
+    for key in schema.keys.values():
+        if key.path not in values:
+            continue
+        v, c = values[key.path], key.checks
+        if "max_key" in c and c["max_key"] in values and v > values[c["max_key"]]:
+            raise err(key.path, f"expected a number <= {c['max_key']} "
+                      f"({show(values[c['max_key']])}), got {show(v)}")
+        if "each_max_key" in c and c["each_max_key"] in values:
+            bound = values[c["each_max_key"]]
+            for i, x in enumerate(v):
+                if x > bound:
+                    raise err(key.path, f"item {i}: expected a number <= {c['each_max_key']} "
+                              f"({show(bound)}), got {show(x)}")
+    return values, present, warnings
+
+
+def sha256_file(path):
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def load_scene(path, sets=(), schema=None):
+    """Reads, overrides and validates a scene; raises SceneError on bad input."""
+    path = Path(path)
+    schema = schema or sch.load()
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise SceneError(path, None, f"cannot read scene file ({e.strerror})")
+    try:
+        raw = tomllib.loads(data.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise SceneError(path, None, f"invalid TOML: {e}")
+    origins = ov.apply(raw, sets, path)
+    values, present, warnings = validate_raw(raw, path, origins, schema)
+
+    grains_file = grains_sha = None
+    if "grains.file" in values:
+        grains_file = path.parent / values["grains.file"]
+        if not grains_file.is_file():
+            raise SceneError(path, "grains.file", f"no such file {show(str(grains_file))}",
+                             origins.get("grains.file"))
+        grains = read_grains_csv(grains_file)
+        grains_sha = sha256_file(grains_file)
+        where = grains_file
+    else:
+        grains = {k: np.asarray(values[f"grains.{k}"], dtype=float) for k in ("x", "y", "radius")}
+        where = path
+    check_geometry(grains, values, schema.rules, where, inline=grains_file is None)
+    return Scene(path, hashlib.sha256(data).hexdigest(), list(sets), values, present, grains,
+                 grains_file, grains_sha, warnings)
