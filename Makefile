@@ -62,7 +62,8 @@ docs:
 
 # Re-creates the study packing: seeded random loose packing settled under gravity by dem2d.
 packing: build
-	$(DEM2D) pack scenes/oedometer32.pack.toml --out scenes/oedometer32.grains.csv
+	$(DEM2D) pack --n 32 --radius 0.005 --width 0.045 --seed 1 --dt 1e-5 --tolerance 1e-5 \
+	  --max-iterations 2000 --rest-speed 1e-5 --rest-steps 1000 --out scenes/oedometer32.grains.csv --quiet
 
 clean:
 	rm -rf results reports bench $(BUILD)

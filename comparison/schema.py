@@ -55,7 +55,8 @@ class Schema:
     def subtables_of(self, table):
         prefix = table + "." if table else ""
         return {t.path[len(prefix):]: t for t in self.tables.values()
-                if t.path.startswith(prefix) and "." not in t.path[len(prefix):]}
+                if t.path != table and t.path.startswith(prefix)
+                and "." not in t.path[len(prefix):]}
 
     def pattern(self, name):
         """[(r, x, y), ...] as floats, relative to the parent radius."""

@@ -1,0 +1,64 @@
+# dem2d: the reference solver (rigid discs, Moreau-Jean, bipotential Gauss-Seidel).
+cmake_minimum_required(VERSION 3.18)
+project(dem2d VERSION 1.0.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# -O2 plus FMA/AVX2 of this machine class would break bit-identity across hosts: keep
+# the portable x86-64 baseline; no -ffast-math (NaN detection must keep working).
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+add_compile_options(-Wall -Wextra)
+
+find_package(tomlplusplus REQUIRED)   # Debian libtomlplusplus-dev (compiled library)
+find_package(GTest REQUIRED)          # Debian libgtest-dev
+
+# scenes/schema.toml is the one source of truth: embedded into the binary at build time,
+# regenerated whenever the file changes.
+set(SCHEMA_FILE ${CMAKE_CURRENT_SOURCE_DIR}/../scenes/schema.toml)
+set(SCHEMA_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/schema_text.cpp)
+add_custom_command(
+  OUTPUT ${SCHEMA_CPP}
+  COMMAND ${CMAKE_COMMAND} -DIN=${SCHEMA_FILE} -DOUT=${SCHEMA_CPP}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_schema.cmake
+  DEPENDS ${SCHEMA_FILE} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_schema.cmake
+  COMMENT "Embedding scenes/schema.toml")
+
+# Version line: project version plus the git commit when there is one (configure time).
+execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short HEAD
+                OUTPUT_VARIABLE DEM2D_GIT ERROR_QUIET OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(NOT DEM2D_GIT)
+  set(DEM2D_GIT "no-commit")
+endif()
+configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.hpp @ONLY)
+
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(REMOVE_ITEM CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+add_library(dem2d_core STATIC ${CORE_SOURCES} ${SCHEMA_CPP})
+target_include_directories(dem2d_core PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(dem2d_core PUBLIC tomlplusplus::tomlplusplus)
+
+add_executable(dem2d src/main.cpp)
+target_link_libraries(dem2d PRIVATE dem2d_core)
+
+enable_testing()
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.cpp)
+add_executable(dem2d_tests ${TEST_SOURCES})
+target_link_libraries(dem2d_tests PRIVATE dem2d_core GTest::gtest GTest::gtest_main)
+add_dependencies(dem2d_tests dem2d)
+include(GoogleTest)
+# Tests read scenes/verification/*.toml: they run from the repository root.
+gtest_discover_tests(dem2d_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/.. DISCOVERY_TIMEOUT 60)
+
+# Checks against the Python side of the repository (Debian's interpreter, see README).
+set(DEM2D_PYTHON /usr/bin/python3 CACHE FILEPATH "interpreter of the comparison package")
+if(EXISTS ${DEM2D_PYTHON})
+  foreach(check validator_diff check_run_output invalid_scenes_check)
+    add_test(NAME python.${check}
+             COMMAND ${DEM2D_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/${check}.py $<TARGET_FILE:dem2d>
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  endforeach()
+endif()

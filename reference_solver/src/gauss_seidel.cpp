@@ -1,0 +1,201 @@
+#include "gauss_seidel.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "bipotential.hpp"
+
+namespace dem2d {
+
+namespace {
+constexpr std::size_t kStreams = 4;
+
+// One contact: local bipotential solve, then the impulse increment pushed into the bodies.
+template <bool Sums>
+inline void solve_contact(Contact& c, Body* b, double mu, int local_iterations, double wn,
+                          double wt, double& sd, double& sr) {
+  Body& bi = b[c.i];
+  Body& bj = b[c.j];
+  const double tx = -c.ny, ty = c.nx;
+  const double dvx = bj.vx - bi.vx, dvy = bj.vy - bi.vy;
+  // Relative velocity of j with respect to i at the contact point, in [n, t].
+  const double un = dvx * c.nx + dvy * c.ny + c.shift;
+  const double ut = dvx * tx + dvy * ty - c.rj * bj.w - c.ri * bi.w;
+  const double rn0 = c.rn, rt0 = c.rt;
+  double rn = rn0, rt = rt0;
+  bipotential_step(un, ut, mu, c.gamma, rn, rt);
+  // Further local steps see u through the local block: u = u0 + W_aa (r - r0).
+  for (int l = 1; l < local_iterations; ++l) {
+    const double pn = rn, pt = rt;
+    bipotential_step(un + wn * (rn - rn0), ut + wt * (rt - rt0), mu, c.gamma, rn, rt);
+    if (rn == pn && rt == pt) break;  // local fixed point reached
+  }
+  const double dn = rn - rn0, dt = rt - rt0;
+  if (Sums) sr += rn * rn + rt * rt;
+  if (dn == 0 && dt == 0) return;  // an open contact staying open: nothing to push
+  const double px = dn * c.nx + dt * tx, py = dn * c.ny + dt * ty;
+  bj.vx += bj.imx * px;
+  bj.vy += bj.imy * py;
+  bj.w -= bj.iI * c.rj * dt;
+  bi.vx -= bi.imx * px;
+  bi.vy -= bi.imy * py;
+  bi.w -= bi.iI * c.ri * dt;
+  c.rn = rn;
+  c.rt = rt;
+  if (Sums) sd += dn * dn + dt * dt;
+}
+
+template <bool Sums>
+void sweep(std::vector<Contact>& cs, Body* b, double mu, int local_iterations, const double* wn,
+           const double* wt, double& d2, double& r2) {
+  double sd = 0, sr = 0;
+  const std::size_t n = cs.size();
+  // The order interleaves S streams over S consecutive blocks of the table: contacts
+  // k, k + n/S, k + 2n/S, ... are solved in turn. Within a block the order is the
+  // table's (by grain id, i.e. through space), so each block is an ordinary sweep; but
+  // consecutive contacts now touch different grains, and the processor overlaps their
+  // long dependency chains instead of waiting on each store (measured: 10 % faster on
+  // oedometer32, as fast on settled packings). Deterministic. (Alternating the sweep
+  // direction, symmetric Gauss-Seidel, was measured to need more sweeps here.)
+  const std::size_t S = n >= 256 ? kStreams : 1, m = n / S;
+  const bool local = local_iterations > 1 && wn && wt;
+  auto solve = [&](std::size_t k) {
+    solve_contact<Sums>(cs[k], b, mu, local ? local_iterations : 1, local ? wn[k] : 0.0,
+                        local ? wt[k] : 0.0, sd, sr);
+  };
+  for (std::size_t k = 0; k < m; ++k)
+    for (std::size_t s = 0; s < S; ++s) solve(k + s * m);
+  for (std::size_t k = S * m; k < n; ++k) solve(k);
+  d2 = sd;
+  r2 = sr;
+}
+}  // namespace
+
+void gs_sweep(std::vector<Contact>& cs, Body* b, double mu, int local_iterations,
+              const double* wn, const double* wt, double& d2, double& r2, bool sums) {
+  if (sums)
+    sweep<true>(cs, b, mu, local_iterations, wn, wt, d2, r2);
+  else
+    sweep<false>(cs, b, mu, local_iterations, wn, wt, d2, r2);
+}
+
+double contact_residual(const std::vector<Contact>& cs, const Body* b, double mu, double rho,
+                        double qnorm, const double* qn, const double* qt) {
+  double se = 0, su = 0, sr = 0;
+  for (std::size_t a = 0; a < cs.size(); ++a) {
+    const Contact& c = cs[a];
+    const Body& bi = b[c.i];
+    const Body& bj = b[c.j];
+    const double tx = -c.ny, ty = c.nx;
+    const double dvx = bj.vx - bi.vx, dvy = bj.vy - bi.vy;
+    const double un = dvx * c.nx + dvy * c.ny + c.shift;
+    const double ut = dvx * tx + dvy * ty - c.rj * bj.w - c.ri * bi.w;
+    double pn, pt;
+    project_cone(c.rn - rho * (un + mu * std::fabs(ut)), c.rt - rho * ut, mu, pn, pt);
+    const double en = (c.rn - pn) / rho, et = (c.rt - pt) / rho;
+    se += en * en + et * et;
+    su += (un - c.shift) * (un - c.shift) + ut * ut;
+    const double wn = un - qn[a], wt = ut - qt[a];  // (W r)_a
+    sr += wn * wn + wt * wt;
+  }
+  double scale = std::max({qnorm, std::sqrt(su), std::sqrt(sr)});
+  if (scale == 0) return 0;
+  return std::sqrt(se) / scale;
+}
+
+namespace {
+constexpr double kJamResidual = 1e-3;
+
+// Squared W-norms: of the velocity change since `prev`, and of v - v_free.
+void w_norms(const Body* b, const Body* prev, std::size_t nb, const BodyMetric& m, double& dch,
+             double& tot) {
+  double a = 0, t = 0;
+  for (std::size_t k = 0; k < nb; ++k) {
+    const double dx = b[k].vx - prev[k].vx, dy = b[k].vy - prev[k].vy, dw = b[k].w - prev[k].w;
+    a += m.mx[k] * dx * dx + m.my[k] * dy * dy + m.mI[k] * dw * dw;
+    const double fx = b[k].vx - m.free[k].vx, fy = b[k].vy - m.free[k].vy,
+                 fw = b[k].w - m.free[k].w;
+    t += m.mx[k] * fx * fx + m.my[k] * fy * fy + m.mI[k] * fw * fw;
+  }
+  dch = a;
+  tot = t;
+}
+}  // namespace
+
+SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
+                         const BodyMetric& metric, const SolveOptions& o) {
+  SolveResult res;
+  if (c.empty()) {
+    res.converged = true;
+    return res;
+  }
+  const int half = std::max(1, o.max_iterations / 2);
+  std::vector<Body> prev(b, b + nb);
+  // Jam detection: every `window` sweeps, the residual and ||r|| are compared with the
+  // previous windows. An infeasible problem (a rigid jam under an imposed velocity)
+  // keeps a large residual (a constraint violated by a fraction of the imposed
+  // velocity) while the impulses grow linearly with the sweeps along a self-stress
+  // (H^T d = 0: forces that cancel on every grain, so the velocities do not move).
+  // A slow but well-posed solve has a small or falling residual and shrinking increments.
+  const int window = o.fixed_sweeps ? 0 : o.jam_window;
+  double res_prev = -1, imp_prev = -1, imp_prev2 = -1;
+  for (int k = 1; k <= o.max_iterations; ++k) {
+    double d2, r2;
+    // The change is measured on the first sweep and then every 4th: it costs a pass over
+    // the bodies, and a converging solve takes many sweeps anyway.
+    const bool measure = !o.fixed_sweeps && (k == 1 || k % 4 == 0);
+    const bool jam_check = window > 0 && k % window == 0;
+    // The sums |dr|^2, |r|^2 (NaN check, impulse growth) are taken on the sweeps that
+    // look at them; a NaN stays a NaN until then.
+    const bool sums = measure || jam_check || k == half || k == o.max_iterations;
+    if (measure) std::copy(b, b + nb, prev.begin());
+    gs_sweep(c, b, o.mu, o.local_iterations, o.wn, o.wt, d2, r2, sums);
+    res.iterations = k;
+    if (!sums) continue;
+    if (!std::isfinite(d2) || !std::isfinite(r2)) {
+      res.finite = false;
+      res.change = res.residual = NAN;
+      return res;
+    }
+    if (k == half) res.impulse_half = std::sqrt(r2);
+    res.impulse_end = std::sqrt(r2);
+    if (jam_check) {
+      const double rr = contact_residual(c, b, o.mu, o.rho, o.qnorm, o.qn, o.qt), imp = std::sqrt(r2);
+      if (res_prev >= 0 && imp_prev2 >= 0 && rr > kJamResidual && rr > 0.9 * res_prev &&
+          imp - imp_prev > 0 &&
+          imp - imp_prev > 0.9 * (imp_prev - imp_prev2)) {
+        res.residual = rr;
+        res.jammed = true;
+        return res;
+      }
+      imp_prev2 = imp_prev;
+      imp_prev = imp;
+      res_prev = rr;
+    }
+    if (!measure) continue;
+    double dw, tw;
+    w_norms(b, prev.data(), nb, metric, dw, tw);
+    res.change = tw > 0 ? std::sqrt(dw / tw) : (dw > 0 ? INFINITY : 0.0);
+    if (o.trace)
+      std::fprintf(stderr, "sweep %d change %.3e residual %.3e |r| %.6e |r|_W %.6e dr %.3e\n", k,
+                   res.change, contact_residual(c, b, o.mu, o.rho, o.qnorm, o.qn, o.qt), std::sqrt(r2),
+                   std::sqrt(tw), std::sqrt(d2 / r2));
+    // The residual costs one more pass: check it only once the impulses have settled.
+    if (res.change <= o.tolerance) {
+      res.residual = contact_residual(c, b, o.mu, o.rho, o.qnorm, o.qn, o.qt);
+      if (res.residual <= o.tolerance) {
+        res.converged = true;
+        return res;
+      }
+    }
+  }
+  if (!o.fixed_sweeps) {
+    res.residual = contact_residual(c, b, o.mu, o.rho, o.qnorm, o.qn, o.qt);
+    res.converged = res.change <= o.tolerance && res.residual <= o.tolerance;
+    if (!std::isfinite(res.residual)) res.finite = false;
+  }
+  return res;
+}
+
+}  // namespace dem2d

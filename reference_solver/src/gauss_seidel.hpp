@@ -1,0 +1,70 @@
+// Nonlinear Gauss-Seidel over the contact table: each contact in turn solves its local
+// frictional problem with the bipotential predictor-corrector (one or more local steps,
+// u updated through the local Delassus block), then pushes its impulse increment into
+// the two bodies so that the next contact sees it (Jean & Moreau 1992).
+#pragma once
+#include <vector>
+
+#include "contact_table.hpp"
+#include "world.hpp"
+
+namespace dem2d {
+
+struct SolveOptions {
+  double tolerance = 1e-6;
+  int max_iterations = 2000;
+  int local_iterations = 1;
+  double mu = 0.0;
+  double rho = 1.0;        // residual scale: impulses are measured as rho^-1 r (velocity units)
+  double qnorm = 0.0;      // ||q|| of the step's local problem (velocity units, no shift)
+  const double* qn = nullptr;  // free local velocities (shift included), one per contact
+  const double* qt = nullptr;
+  const double* wn = nullptr;  // local Delassus diagonal, for local_iterations > 1
+  const double* wt = nullptr;
+  bool fixed_sweeps = false;  // benchmark: run exactly max_iterations sweeps, no checks
+  int jam_window = 50;  // sweeps; 0: only the cap ends a failing solve
+  bool trace = false;  // print the measured sweeps to stderr (DEM2D_TRACE=1, debugging)
+};
+
+// What the change measure needs from the bodies: masses (0 for walls) and the free
+// velocities (those before any impulse), so that ||r||_W^2 = sum m |v - v_free|^2.
+struct BodyMetric {
+  std::vector<double> mx, my, mI;
+  std::vector<Body> free;
+};
+
+struct SolveResult {
+  int iterations = 0;
+  // Relative change of the impulses over the last sweep in the norm of W,
+  // ||dr||_W / ||r||_W with ||r||_W^2 = r.W r = sum_b m_b |dv_b|^2: the impulse change
+  // as the bodies feel it. (The raw ||dr|| / ||r|| never settles in a hyperstatic
+  // packing, where W is singular and Gauss-Seidel drifts along self-equilibrated
+  // impulse fields that change nothing.)
+  double change = 0;
+  double residual = 0;   // ||r - P_K(r - rho u^)|| / (rho max(||q||, ||r||/rho, ||u||))
+  bool converged = false;
+  bool finite = true;
+  double impulse_half = 0, impulse_end = 0;  // ||r|| at half the cap and at the end
+  bool jammed = false;  // stopped early: residual stagnating while ||r|| keeps growing
+};
+
+// One sweep; with `sums`, returns sum |dr|^2 and sum |r|^2 through the references.
+void gs_sweep(std::vector<Contact>& c, Body* b, double mu, int local_iterations,
+              const double* wn, const double* wt, double& d2, double& r2, bool sums = true);
+
+// The normalised residual of the local problem at the current impulses and velocities:
+//   ||r - P_K(r - rho u^)|| / rho  /  max(||q||, ||W r||, ||u||),   rho = 1 / w_ref,
+// impulses measured in velocity units. It is the residual of Siconos's fc2d solvers with
+// ||r|| replaced by ||W r|| = ||u - q||, the velocity the impulses produce: a self-stress
+// (W d = 0: forces that cancel on every grain) then cannot make a violated constraint
+// look small. In a jam the impulses grow without bound along such a d, and with ||r|| in
+// the scale a step with the piston still penetrating at its full speed would pass as
+// converged. The scale also leaves out the gap shift, which is not a body velocity
+// (qnorm must be computed the same way). q: the free local velocities, shift included.
+double contact_residual(const std::vector<Contact>& c, const Body* b, double mu, double rho,
+                        double qnorm, const double* qn, const double* qt);
+
+SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nbodies,
+                         const BodyMetric& metric, const SolveOptions& o);
+
+}  // namespace dem2d

@@ -1,0 +1,243 @@
+#include "run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <sys/utsname.h>
+#include <thread>
+
+#include "fc2d.hpp"
+#include "output.hpp"
+#include "pyfmt.hpp"
+#include "scene.hpp"
+#include "simulation.hpp"
+#include "version.hpp"
+
+namespace dem2d {
+
+std::string version_line() {
+  return std::string("dem2d ") + DEM2D_VERSION + " (git " + DEM2D_GIT + ", " +
+         "g++ " + __VERSION__ + ")";
+}
+
+namespace {
+
+std::string iso_utc_now() {
+  std::time_t t = std::time(nullptr);
+  std::tm tm;
+  gmtime_r(&t, &tm);
+  char b[64];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%S+00:00", &tm);
+  return b;
+}
+
+Json host_info() {
+  Json h = Json::object();
+  struct utsname u;
+  if (uname(&u) == 0) {
+    h["machine"] = std::string(u.machine);
+    h["node"] = std::string(u.nodename);
+  }
+  h["cpus"] = static_cast<long>(std::thread::hardware_concurrency());
+  h["compiler"] = std::string("g++ ") + __VERSION__;
+  return h;
+}
+
+// First step whose end time is >= t - dt/2, and never before the first step.
+long step_for_time(double t, double dt) {
+  return std::max(1L, static_cast<long>(std::ceil(t / dt - 0.5)));
+}
+
+}  // namespace
+
+int run_command(const RunOptions& o) {
+  Scene sc;
+  try {
+    sc = load_scene(o.scene, o.sets);
+  } catch (const SceneError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  const auto wall0 = std::chrono::steady_clock::now();
+  Parameters p = parameters_from_scene(sc);
+  Simulation sim(world_from_scene(sc), p);
+  sim.set_timing(true);
+  const double dt = p.step.dt;
+  const double duration = sc.num("duration");
+  const double interval = sc.num("output_interval");
+  const long nsteps = std::max(1L, static_cast<long>(std::ceil(duration / dt - 0.5)));
+  // History rows k = 0..floor(duration/interval) (1e-9 guards 0.04/1e-4 = 399.999...).
+  const long nrows = static_cast<long>(std::floor(duration / interval + 1e-9)) + 1;
+  std::vector<double> snaps;
+  for (auto& v : sc.values.at("snapshot_times").arr) snaps.push_back(v.as_double());
+
+  Json meta = Json::object();
+  meta["format"] = 1;
+  meta["engine"] = "reference";
+  meta["engine_version"] = version_line();
+  meta["scene"] = sc.path;
+  meta["scene_sha256"] = sc.sha256;
+  meta["grains_file"] = sc.grains_file ? Json(*sc.grains_file) : Json();
+  meta["grains_sha256"] = sc.grains_sha256 ? Json(*sc.grains_sha256) : Json();
+  Json ov = Json::array();
+  for (auto& s : sc.overrides) ov.push(s);
+  meta["overrides"] = ov;
+  Json par = Json::object();
+  for (auto& [k, v] : sc.values) {
+    const std::string prefix = "engine.reference.";
+    if (k.compare(0, prefix.size(), prefix) != 0) continue;
+    std::string leaf = k.substr(prefix.size());
+    switch (v.kind) {
+      case Value::Kind::Float: par[leaf] = v.f; break;
+      case Value::Kind::Int: par[leaf] = static_cast<long long>(v.i); break;
+      case Value::Kind::Bool: par[leaf] = v.b; break;
+      default: par[leaf] = v.s;
+    }
+  }
+  meta["parameters"] = par;
+  meta["dt"] = dt;
+  meta["started"] = iso_utc_now();
+  meta["host"] = host_info();
+
+  std::vector<std::string> extra = {"iterations", "residual", "change", "converged", "penetration"};
+  RunWriter out(o.out, extra);
+  if (!o.dump_steps.empty()) std::filesystem::create_directories(o.dump_dir);
+  Json warnings = Json::array();
+  for (auto& w : sc.warnings) warnings.push(w);
+  Json snapshots = Json::array();
+
+  long next_row = 0, next_snap = 0, not_converged = 0, unstable = 0, total_iterations = 0;
+  long tunnelled = 0, breakages = 0;
+  double contact_sweeps = 0, solve_seconds = 0;
+  double max_pen = 0, worst_tunnel = 0, first_nc = -1, first_break = -1;
+  std::string status = "ok", message;
+  long steps_done = 0;
+  try {
+    for (long s = 1; s <= nsteps; ++s) {
+      StepRecord rec;
+      if (std::find(o.dump_steps.begin(), o.dump_steps.end(), s) != o.dump_steps.end())
+        sim.stepper().set_dump(o.dump_dir + "/step" + std::to_string(s) + ".fc2d.dat");
+      bool finite = sim.advance(rec);
+      steps_done = s;
+      const World& w = sim.world();
+      const double t = sim.time();
+      if (!finite) {
+        unstable = 1;
+        status = "unstable";
+        message = "NaN/Inf in the contact solve at step " + std::to_string(s) + " (t = " +
+                  py_repr(t) + " s); the run stopped there";
+        break;
+      }
+      const SolveResult& sr = rec.info.solve;
+      total_iterations += sr.iterations;
+      contact_sweeps += static_cast<double>(sr.iterations) * sim.stepper().contacts().size();
+      solve_seconds += rec.info.t_solve;
+      max_pen = std::max(max_pen, rec.info.penetration);
+      tunnelled += rec.info.detect.new_overlaps;
+      worst_tunnel = std::max(worst_tunnel, rec.info.detect.worst_new_overlap);
+      if (!sr.converged) {
+        ++not_converged;
+        if (first_nc < 0) first_nc = t;
+      }
+      for (auto& b : rec.breakages) {
+        std::string frags;
+        for (size_t k = 0; k < b.fragments.size(); ++k)
+          frags += (k ? " " : "") + std::to_string(b.fragments[k]);
+        out.breakage().row({t, static_cast<long long>(b.id), b.x, b.y, b.radius, b.generation,
+                            b.s1, b.s2, b.angle, frags});
+        ++breakages;
+        if (first_break < 0) first_break = t;
+      }
+      while (next_row < nrows && step_for_time(next_row * interval, dt) <= s) {
+        const bool pis = rec.has_piston;
+        const double area = w.width * w.thickness;
+        out.history().row({t, Cell::opt(pis, w.piston_y), Cell::opt(pis, rec.piston_force),
+                           Cell::opt(pis, rec.piston_force / area), rec.floor_force,
+                           rec.left_force, rec.right_force, Cell::opt(rec.rev.valid, rec.rev.sxx),
+                           Cell::opt(rec.rev.valid, rec.rev.syy), Cell::opt(rec.rev.valid, rec.rev.sxy),
+                           static_cast<long>(w.n()), rec.contacts, w.broken, w.mass(),
+                           w.kinetic_energy(), sr.iterations, sr.residual, sr.change,
+                           sr.converged ? 1 : 0, rec.info.penetration});
+        ++next_row;
+      }
+      while (next_snap < static_cast<long>(snaps.size()) &&
+             step_for_time(snaps[next_snap], dt) <= s) {
+        const std::string stem = snapshot_name(snaps[next_snap]);
+        CsvFile g(out.partial() + "/snapshots/" + stem + ".grains.csv", schema().grains_columns);
+        for (size_t i = 0; i < w.n(); ++i)
+          g.row({static_cast<long long>(w.id[i]), static_cast<long long>(w.parent[i]),
+                 w.generation[i], w.x[i], w.y[i], w.r[i], w.body[i].vx, w.body[i].vy,
+                 w.body[i].w, w.sxx[i], w.syy[i], w.sxy[i]});
+        CsvFile c(out.partial() + "/snapshots/" + stem + ".contacts.csv",
+                  schema().contacts_columns);
+        for (auto& r : sim.contact_rows())
+          c.row({static_cast<long long>(r.i), static_cast<long long>(r.j), r.x, r.y, r.nx, r.ny,
+                 r.fn, r.ft});
+        Json sj = Json::object();
+        sj["requested"] = snaps[next_snap];
+        sj["time"] = t;
+        sj["file"] = stem;
+        snapshots.push(sj);
+        ++next_snap;
+      }
+      if (!sr.converged && p.stop_on_not_converged) {
+        message = "step " + std::to_string(s) + " (t = " + py_repr(t) +
+                  " s) did not converge; the run stopped there (on_not_converged = \"stop\")";
+        break;
+      }
+    }
+    if (status == "ok" && not_converged > 0) {
+      status = "not_converged";
+      if (message.empty())
+        message = std::to_string(not_converged) + " of " + std::to_string(steps_done) +
+                  " steps did not converge (first at t = " + py_repr(first_nc) +
+                  " s); they are flagged converged = 0 in history.csv";
+    }
+    if (tunnelled > 0)
+      warnings.push(std::to_string(tunnelled) + " contacts appeared already overlapping (worst " +
+                    fmt_g(worst_tunnel, 3) + " m): pairs missed by the alert distance");
+    meta["steps"] = steps_done;
+    meta["simulated_time"] = sim.time();
+    meta["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    meta["status"] = status;
+    Json fs = Json::object();
+    fs["not_converged"] = not_converged;
+    fs["unstable"] = unstable;
+    meta["failed_steps"] = fs;
+    meta["message"] = message;
+    meta["warnings"] = warnings;
+    meta["snapshots"] = snapshots;
+    Json st = Json::object();
+    st["breakages"] = breakages;
+    st["first_breakage_time"] = first_break >= 0 ? Json(first_break) : Json();
+    st["first_not_converged_time"] = first_nc >= 0 ? Json(first_nc) : Json();
+    st["max_penetration"] = max_pen;
+    st["gauss_seidel_iterations"] = total_iterations;
+    st["mean_iterations_per_step"] =
+        steps_done ? static_cast<double>(total_iterations) / static_cast<double>(steps_done) : 0.0;
+    st["contact_sweeps"] = contact_sweeps;
+    st["grains"] = static_cast<long>(sim.world().n());
+    st["mass"] = sim.world().mass();
+    meta["stats"] = st;
+    // Wall-clock measurements (with wall_seconds and started, the only fields that differ
+    // between two runs of the same scene).
+    Json tm = Json::object();
+    tm["solve_seconds"] = solve_seconds;
+    tm["gs_ns_per_contact_sweep"] = contact_sweeps > 0 ? 1e9 * solve_seconds / contact_sweeps : 0.0;
+    meta["timing"] = tm;
+    out.finish(meta);
+  } catch (const std::exception& e) {
+    meta["warnings"] = warnings;
+    meta["snapshots"] = snapshots;
+    out.fail(meta, std::string("exception: ") + e.what());
+    std::cerr << "dem2d: " << e.what() << "\n";
+    return 1;
+  }
+  return status == "ok" ? 0 : 3;
+}
+
+}  // namespace dem2d

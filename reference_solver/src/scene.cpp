@@ -1,0 +1,442 @@
+#include "scene.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <algorithm>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <sys/stat.h>
+
+#include "grains_csv.hpp"
+#include "posix_path.hpp"
+#include "schema.hpp"
+#include "sha256.hpp"
+
+namespace dem2d {
+
+namespace {
+
+const std::map<std::string, std::string> kTypeNames = {
+    {"string", "a string"},     {"number", "a number"},
+    {"integer", "an integer"},  {"boolean", "a boolean"},
+    {"number-array", "an array of numbers"}};
+
+using Origins = std::map<std::string, std::string>;
+
+struct Ctx {
+  const Schema& schema;
+  const std::string& file;
+  const Origins& origins;
+  [[noreturn]] void fail(const std::string& path, const std::string& message) const {
+    auto o = origins.find(path);
+    throw SceneError(file, path, message,
+                     o == origins.end() ? std::optional<std::string>() : o->second);
+  }
+};
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (size_t k = 0; k < v.size(); ++k) s += (k ? sep : "") + v[k];
+  return s;
+}
+
+std::vector<std::string> split_path(const std::string& p) {
+  std::vector<std::string> parts;
+  size_t k = 0;
+  while (true) {
+    size_t e = p.find('.', k);
+    parts.push_back(p.substr(k, e == std::string::npos ? std::string::npos : e - k));
+    if (e == std::string::npos) break;
+    k = e + 1;
+  }
+  return parts;
+}
+
+// _lookup: the value at a dotted path, nullptr when absent.
+const Value* lookup(const Value& raw, const std::string& path) {
+  const Value* node = &raw;
+  for (auto& part : split_path(path)) {
+    if (!node->is_table()) return nullptr;
+    node = node->find(part);
+    if (!node) return nullptr;
+  }
+  return node;
+}
+
+bool table_present(const Value& raw, const std::string& table) {
+  return table.empty() || lookup(raw, table) != nullptr;
+}
+
+bool is_int(const Value& v) { return v.kind == Value::Kind::Int; }
+
+void check_type(const Ctx& c, const Key& key, const Value& v) {
+  const std::string& t = key.type;
+  bool ok = false;
+  if (t == "string") ok = v.kind == Value::Kind::String;
+  else if (t == "boolean") ok = v.kind == Value::Kind::Bool;
+  else if (t == "integer") ok = is_int(v);
+  else if (t == "number") ok = v.is_number();
+  else if (t == "number-array") {
+    ok = v.kind == Value::Kind::Array;
+    for (auto& x : v.arr) ok = ok && x.is_number();
+  }
+  if (!ok) {
+    if (t == "number-array" && v.kind == Value::Kind::Array) {
+      for (auto& x : v.arr)
+        if (!x.is_number()) c.fail(key.path, "expected an array of numbers, got an item " + show(x));
+    }
+    c.fail(key.path, "expected " + kTypeNames.at(t) + ", got " + show(v));
+  }
+  if (t == "number" && !std::isfinite(v.as_double()))
+    c.fail(key.path, "expected a finite number, got " + show(v));
+  if (t == "number-array")
+    for (auto& x : v.arr)
+      if (!std::isfinite(x.as_double())) c.fail(key.path, "expected finite numbers");
+}
+
+// Python's comparison of two numbers (int/float, exact for ints).
+int cmp_num(const Value& a, const Value& b) {
+  if (is_int(a) && is_int(b)) return a.i < b.i ? -1 : (a.i > b.i ? 1 : 0);
+  double x = a.as_double(), y = b.as_double();
+  return x < y ? -1 : (x > y ? 1 : 0);
+}
+
+struct Op {
+  const char* name;
+  const char* text;
+  std::function<bool(int)> ok;
+};
+
+const Op kScalarOps[] = {{"min", ">=", [](int s) { return s >= 0; }},
+                         {"max", "<=", [](int s) { return s <= 0; }},
+                         {"greater_than", ">", [](int s) { return s > 0; }},
+                         {"less_than", "<", [](int s) { return s < 0; }}};
+const Op kEachOps[] = {{"each_min", ">=", [](int s) { return s >= 0; }},
+                       {"each_max", "<=", [](int s) { return s <= 0; }},
+                       {"each_greater_than", ">", [](int s) { return s > 0; }}};
+
+void check_bounds(const Ctx& c, const Key& key, const Value& v) {
+  const std::string what = kTypeNames.at(key.type);
+  if (const Value* ch = key.check("choices")) {
+    bool in = false;
+    for (auto& x : ch->arr) in = in || py_equal(x, v);
+    if (!in) {
+      std::vector<std::string> shown;
+      for (auto& x : ch->arr) shown.push_back(show(x));
+      c.fail(key.path, "expected one of " + join(shown, ", ") + ", got " + show(v));
+    }
+  }
+  for (auto& op : kScalarOps)
+    if (const Value* b = key.check(op.name))
+      if (v.is_number() && !op.ok(cmp_num(v, *b)))
+        c.fail(key.path, "expected " + what + " " + op.text + " " + show(*b) + ", got " + show(v));
+  if (key.type != "number-array") return;
+  long long n = static_cast<long long>(v.arr.size());
+  if (const Value* b = key.check("length"))
+    if (n != b->i)
+      c.fail(key.path, "expected an array of " + show(*b) + " numbers, got " + std::to_string(n));
+  if (const Value* b = key.check("min_length"))
+    if (n < b->i)
+      c.fail(key.path, "expected at least " + show(*b) + " numbers, got " + std::to_string(n));
+  for (auto& op : kEachOps)
+    if (const Value* b = key.check(op.name))
+      for (size_t k = 0; k < v.arr.size(); ++k)
+        if (!op.ok(cmp_num(v.arr[k], *b)))
+          c.fail(key.path, "item " + std::to_string(k) + ": expected a number " + op.text + " " +
+                               show(*b) + ", got " + show(v.arr[k]));
+  if (const Value* inc = key.check("increasing"))
+    if (inc->b)
+      for (size_t k = 1; k < v.arr.size(); ++k)
+        if (!(cmp_num(v.arr[k], v.arr[k - 1]) > 0))
+          c.fail(key.path, "item " + std::to_string(k) + ": expected increasing values, got " +
+                               show(v.arr[k]) + " after " + show(v.arr[k - 1]));
+}
+
+void walk_unknown(const Ctx& c, const Value& node, const std::string& table) {
+  auto known_keys = c.schema.keys_in(table);
+  auto known_tables = c.schema.subtables_of(table);
+  for (auto& [name, value] : node.tbl) {
+    std::string path = table.empty() ? name : table + "." + name;
+    const Table* sub = nullptr;
+    for (auto& [rel, t] : known_tables)
+      if (rel == name) sub = t;
+    const Key* key = nullptr;
+    for (auto* k : known_keys)
+      if (k->leaf() == name) key = k;
+    if (sub) {
+      if (!value.is_table()) c.fail(path, "expected a table, got " + show(value));
+      walk_unknown(c, value, path);
+    } else if (key) {
+      if (value.is_table()) c.fail(path, "expected " + kTypeNames.at(key->type) + ", got a table");
+    } else {
+      std::vector<std::string> ks, ts;
+      for (auto* k : known_keys) ks.push_back(k->leaf());
+      for (auto& [rel, t] : known_tables) ts.push_back("[" + rel + "]");
+      std::sort(ks.begin(), ks.end());
+      std::sort(ts.begin(), ts.end());
+      for (auto& t : ts) ks.push_back(t);
+      c.fail(path, std::string("unknown ") + (value.is_table() ? "table" : "key") +
+                       " (known here: " + join(ks, ", ") + ")");
+    }
+  }
+}
+
+// _resolve / _applies: a key's effective value for `when` conditions (None when unset).
+std::optional<Value> resolve(const Schema& s, const Value& raw, const std::string& path,
+                             std::vector<std::string> seen);
+
+bool applies(const Schema& s, const Value& raw, const Key& key, std::vector<std::string> seen) {
+  if (!key.when_key) return true;
+  for (auto& p : seen)
+    if (p == key.path) return true;
+  seen.push_back(key.path);
+  auto cond = resolve(s, raw, *key.when_key, seen);
+  return cond && py_equal(*cond, key.when_equals);
+}
+
+std::optional<Value> resolve(const Schema& s, const Value& raw, const std::string& path,
+                             std::vector<std::string> seen) {
+  const Key& key = *s.key(path);
+  const Value* v = lookup(raw, path);
+  const Table& table = *s.table(key.table());
+  if (!table_present(raw, key.table()) && !table.defaults_when_absent) return std::nullopt;
+  if (key.when_key && !applies(s, raw, key, seen)) return std::nullopt;
+  if (v) return *v;
+  return key.default_value;
+}
+
+}  // namespace
+
+std::pair<std::string, Value> parse_override(const std::string& item) {
+  auto strip = [](const std::string& s) {
+    const char* ws = " \t\n\r\f\v";
+    auto b = s.find_first_not_of(ws);
+    if (b == std::string::npos) return std::string();
+    return s.substr(b, s.find_last_not_of(ws) - b + 1);
+  };
+  auto eq = item.find('=');
+  std::string path = strip(item.substr(0, eq));
+  bool bad = eq == std::string::npos || path.empty();
+  for (auto& p : split_path(path)) bad = bad || p.empty();
+  if (bad) throw SceneError("--set", std::nullopt, "expected key.path=value, got \"" + item + "\"");
+  std::string text = strip(item.substr(eq + 1));
+  std::string err;
+  auto doc = parse_toml("v = " + text, err);
+  if (doc && doc->find("v")) return {path, *doc->find("v")};
+  return {path, Value::string(text)};  // bare words: --set piston.control=pressure
+}
+
+void validate_raw(const Value& raw, const std::string& file, const Origins& origins,
+                  Scene& out) {
+  const Schema& s = schema();
+  Ctx c{s, file, origins};
+
+  walk_unknown(c, raw, "");
+
+  std::set<std::string> present;
+  for (auto& t : s.tables)
+    if (table_present(raw, t.path)) present.insert(t.path);
+  for (auto& t : s.tables)
+    if (t.required && !present.count(t.path))
+      throw SceneError(file, std::nullopt, "[" + t.path + "]: missing table (required: " + t.doc + ")");
+
+  for (auto& key : s.keys)
+    if (const Value* v = lookup(raw, key.path)) {
+      check_type(c, key, *v);
+      check_bounds(c, key, *v);
+    }
+
+  std::map<std::string, Value> values;
+  std::vector<std::string> warnings;
+  for (auto& key : s.keys) {
+    const Value* v = lookup(raw, key.path);
+    bool table_on = present.count(key.table()) || s.table(key.table())->defaults_when_absent;
+    if (!table_on) continue;
+    if (key.when_key && !applies(s, raw, key, {})) {
+      if (v)
+        warnings.push_back(SceneError::format(file, key.path, "") + "ignored: applies only when " +
+                           *key.when_key + " = " + show(key.when_equals));
+      continue;
+    }
+    if (v) {
+      values[key.path] = *v;
+    } else if (key.default_value) {
+      values[key.path] = *key.default_value;
+    } else if (key.required && present.count(key.table()) && s.table(key.table())->one_of.empty()) {
+      std::string unit = key.unit.empty() ? "" : ", " + key.unit;
+      c.fail(key.path, "missing (required" + unit + ": " + key.doc + ")");
+    }
+  }
+
+  for (auto& t : s.tables) {
+    if (!present.count(t.path)) continue;
+    const Value& node = t.path.empty() ? raw : *lookup(raw, t.path);
+    if (!t.one_of.empty()) {
+      std::vector<const std::vector<std::string>*> given;
+      std::vector<std::string> groups;
+      for (auto& g : t.one_of) {
+        bool any = false;
+        for (auto& k : g) any = any || node.find(k);
+        if (any) given.push_back(&g);
+        groups.push_back("(" + join(g, ", ") + ")");
+      }
+      if (given.size() != 1)
+        throw SceneError(file, std::nullopt,
+                         "[" + t.path + "]: expected exactly one of " + join(groups, " or "));
+      std::vector<std::string> have, missing;
+      for (auto& k : *given[0]) (node.find(k) ? have : missing).push_back(k);
+      if (!missing.empty())
+        c.fail(t.path + "." + missing[0], "missing (given with " + join(have, ", ") + ")");
+    }
+    std::vector<std::pair<std::string, size_t>> lengths;
+    for (auto& k : t.same_length)
+      if (const Value* v = node.find(k)) lengths.emplace_back(k, v->arr.size());
+    std::set<size_t> distinct;
+    for (auto& l : lengths) distinct.insert(l.second);
+    if (distinct.size() > 1) {
+      const std::string& first = t.same_length[0];
+      size_t n0 = 0;
+      for (auto& l : lengths)
+        if (l.first == first) n0 = l.second;
+      for (auto& l : lengths)
+        if (l.second != n0)
+          c.fail(t.path + "." + l.first, "expected " + std::to_string(n0) + " numbers like " +
+                                             first + ", got " + std::to_string(l.second));
+    }
+  }
+
+  for (auto& key : s.keys) {
+    auto it = values.find(key.path);
+    if (it == values.end()) continue;
+    const Value& v = it->second;
+    if (const Value* mk = key.check("max_key")) {
+      auto b = values.find(mk->s);
+      if (b != values.end() && cmp_num(v, b->second) > 0)
+        c.fail(key.path, "expected a number <= " + mk->s + " (" + show(b->second) + "), got " +
+                             show(v));
+    }
+    if (const Value* mk = key.check("each_max_key")) {
+      auto b = values.find(mk->s);
+      if (b != values.end())
+        for (size_t k = 0; k < v.arr.size(); ++k)
+          if (cmp_num(v.arr[k], b->second) > 0)
+            c.fail(key.path, "item " + std::to_string(k) + ": expected a number <= " + mk->s +
+                                 " (" + show(b->second) + "), got " + show(v.arr[k]));
+    }
+  }
+  out.values = std::move(values);
+  out.present_tables = std::move(present);
+  out.warnings = std::move(warnings);
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error(std::strerror(errno));
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  if (f.bad()) throw std::runtime_error(std::strerror(errno));
+  return ss.str();
+}
+
+static bool is_file(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+// Position of the first byte that is not valid UTF-8 (as Python's decoder sees it), or npos.
+static size_t utf8_error(const std::string& s) {
+  size_t k = 0;
+  while (k < s.size()) {
+    unsigned char c = s[k];
+    int n = c < 0x80 ? 0 : (c >= 0xc2 && c < 0xe0) ? 1 : (c >= 0xe0 && c < 0xf0) ? 2
+          : (c >= 0xf0 && c < 0xf5) ? 3 : -1;
+    if (n < 0) return k;
+    for (int m = 1; m <= n; ++m)
+      if (k + m >= s.size() || (static_cast<unsigned char>(s[k + m]) >> 6) != 2) return k;
+    k += n + 1;
+  }
+  return std::string::npos;
+}
+
+Scene load_scene(const std::string& path_arg, const std::vector<std::string>& sets) {
+  Scene sc;
+  sc.path = path_str(path_arg);
+  const std::string& file = sc.path;
+  std::string data;
+  {
+    struct stat st;
+    if (::stat(path_arg.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+      throw SceneError(file, std::nullopt, "cannot read scene file (Is a directory)");
+    std::ifstream f(path_arg, std::ios::binary);
+    if (!f) throw SceneError(file, std::nullopt, std::string("cannot read scene file (") +
+                                                     std::strerror(errno) + ")");
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    data = ss.str();
+  }
+  size_t bad = utf8_error(data);
+  if (bad != std::string::npos) {
+    char b[8];
+    std::snprintf(b, sizeof b, "0x%02x", static_cast<unsigned char>(data[bad]));
+    throw SceneError(file, std::nullopt, std::string("invalid TOML: 'utf-8' codec can't decode byte ") +
+                     b + " in position " + std::to_string(bad));
+  }
+  std::string err;
+  auto parsed = parse_toml(data, err);
+  if (!parsed) throw SceneError(file, std::nullopt, "invalid TOML: " + err);
+  Value raw = std::move(*parsed);
+
+  // overrides.apply: --set items in order, creating tables as needed.
+  Origins origins;
+  for (auto& item : sets) {
+    auto [path, value] = parse_override(item);
+    auto parts = split_path(path);
+    Value* node = &raw;
+    for (size_t k = 0; k + 1 < parts.size(); ++k) {
+      Value* next = node->find(parts[k]);
+      if (!next) next = &node->set(parts[k], Value::table());
+      node = next;
+      if (!node->is_table()) {
+        std::vector<std::string> head(parts.begin(), parts.begin() + k + 1);
+        throw SceneError(file, join(head, "."), "is not a table", item);
+      }
+    }
+    node->set(parts.back(), value);
+    origins[path] = item;
+  }
+  sc.overrides = sets;
+  validate_raw(raw, file, origins, sc);
+
+  const Schema& s = schema();
+  std::string where = file;
+  GrainsCsv g;
+  bool inline_grains = true;
+  if (sc.has("grains.file")) {
+    std::string gf = path_join(path_parent(path_arg), sc.str("grains.file"));
+    auto o = origins.find("grains.file");
+    if (!is_file(gf))
+      throw SceneError(file, std::string("grains.file"), "no such file \"" + gf + "\"",
+                       o == origins.end() ? std::optional<std::string>() : o->second);
+    g = read_grains_csv(gf);
+    sc.grains_file = gf;
+    sc.grains_sha256 = sha256_hex(read_file(gf));
+    where = gf;
+    inline_grains = false;
+  } else {
+    for (auto* k : {"x", "y", "radius"}) {
+      auto& dst = std::string(k) == "x" ? g.x : std::string(k) == "y" ? g.y : g.radius;
+      for (auto& e : sc.values.at(std::string("grains.") + k).arr) dst.push_back(e.as_double());
+    }
+  }
+  check_geometry(g, sc, s.overlap_tolerance, s.wall_tolerance, where, inline_grains);
+  sc.x = std::move(g.x);
+  sc.y = std::move(g.y);
+  sc.radius = std::move(g.radius);
+  sc.sha256 = sha256_hex(data);
+  return sc;
+}
+
+}  // namespace dem2d

@@ -1,0 +1,107 @@
+#include "simulation.hpp"
+
+#include <cmath>
+
+namespace dem2d {
+
+Parameters parameters_from_scene(const Scene& s) {
+  Parameters p;
+  StepParams& st = p.step;
+  st.dt = s.num("engine.reference.dt");
+  st.theta = s.num("engine.reference.theta");
+  st.tolerance = s.num("engine.reference.tolerance");
+  st.max_iterations = static_cast<int>(s.integer("engine.reference.max_iterations"));
+  st.gamma = s.num("engine.reference.gamma");
+  st.local_iterations = static_cast<int>(s.integer("engine.reference.local_iterations"));
+  st.alert = s.num("engine.reference.alert");
+  st.jam_window = static_cast<int>(s.integer("engine.reference.jam_window"));
+  st.mu = s.num("material.friction");
+  p.stop_on_not_converged = s.str("engine.reference.on_not_converged") == "stop";
+  if (s.has_table("fragmentation") && s.flag("fragmentation.enabled")) {
+    p.frag.enabled = true;
+    p.frag.sigma_t = s.num("material.tensile_strength");
+    p.frag.sigma_c = s.num("material.compressive_strength");
+    p.frag.max_generation = static_cast<int>(s.integer("fragmentation.max_generation"));
+    p.frag.conserve_mass = s.str("fragmentation.mass") == "conserve";
+    p.frag.pattern = schema().patterns.at(s.str("fragmentation.pattern"));
+    p.check_interval = static_cast<int>(s.integer("fragmentation.check_interval"));
+  }
+  if (s.has("rev.band")) {
+    p.has_rev = true;
+    p.rev_lo = s.values.at("rev.band").arr[0].as_double();
+    p.rev_hi = s.values.at("rev.band").arr[1].as_double();
+  }
+  return p;
+}
+
+World world_from_scene(const Scene& s) {
+  World w;
+  w.width = s.num("box.width");
+  w.thickness = s.num("thickness");
+  const auto& g = s.values.at("gravity").arr;
+  w.gx = g[0].as_double();
+  w.gy = g[1].as_double();
+  if (s.has_table("piston")) {
+    w.has_piston = true;
+    w.piston_y = s.num("piston.y0");
+    w.pressure_piston = s.str("piston.control") == "pressure";
+    if (w.pressure_piston) {
+      w.piston_mass = s.num("piston.mass");
+      w.pressure0 = s.num("piston.pressure0");
+      w.pressure_rate = s.num("piston.pressure_rate");
+    } else {
+      w.piston_speed = s.num("piston.velocity");
+    }
+  }
+  const double rho = s.num("material.density");
+  for (std::size_t k = 0; k < s.radius.size(); ++k)
+    w.add_grain(static_cast<std::int64_t>(k), -1, 0, s.x[k], s.y[k], s.radius[k], rho, 0, 0, 0);
+  w.finish_bodies();
+  return w;
+}
+
+bool Simulation::advance(StepRecord& rec) {
+  const double h = p_.step.dt;
+  rec = StepRecord();
+  rec.info = stepper_.step(time(), timing_);
+  ++step_;
+  if (!rec.info.solve.finite) return false;
+  const std::size_t n = world_.n();
+  const ContactTable& t = stepper_.contacts();
+  rec.has_piston = world_.has_piston;
+  for (const Contact& c : t.c) {
+    if (c.rn > 0) ++rec.contacts;
+    if (static_cast<std::size_t>(c.j) < n) continue;
+    const double fn = c.rn / h;
+    switch (c.j - static_cast<int>(n)) {
+      case kFloor: rec.floor_force += fn; break;
+      case kLeft: rec.left_force += fn; break;
+      case kRight: rec.right_force += fn; break;
+      default: rec.piston_force += fn; break;
+    }
+  }
+  grain_moment_sums(world_, t, h, p_.step.theta, stepper_.w_begin(), sums_);
+  grain_stresses(world_, sums_);
+  ids_at_solve_ = world_.id;
+  if (p_.has_rev) rec.rev = rev_stress(world_, sums_, p_.rev_lo, p_.rev_hi);
+  if (p_.frag.enabled && step_ % p_.check_interval == 0) rec.breakages = fragment(world_, p_.frag);
+  return true;
+}
+
+std::vector<ContactRow> Simulation::contact_rows() const {
+  std::vector<ContactRow> rows;
+  const ContactTable& t = stepper_.contacts();
+  const double h = p_.step.dt;
+  for (std::size_t a = 0; a < t.size(); ++a) {
+    const Contact& c = t.c[a];
+    if (!(c.rn > 0)) continue;
+    const std::uint64_t lo = t.key[a] & 0xffffffffu;
+    const std::int64_t i = static_cast<std::int64_t>(t.key[a] >> 32);
+    const std::int64_t j = lo >= 0xfffffff0u ? wall_id(static_cast<int>(lo - 0xfffffff0u))
+                                             : static_cast<std::int64_t>(lo);
+    rows.push_back({i, j, t.px[a], t.py[a], c.nx, c.ny, c.rn / h, c.rt / h});
+  }
+  return rows;
+}
+
+}  // namespace dem2d

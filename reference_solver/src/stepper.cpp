@@ -1,0 +1,198 @@
+// Order of a time step (Moreau-Jean theta-scheme, impulses as unknowns):
+//  1. contact detection at q^n: cell grid -> contact table, warm start from the last step
+//     by key; per contact the frame, lever arms, Delassus diagonal, gamma and the gap
+//     shift max(g~, 0) / h, g~ = g + h(1-theta) u_n^n, that lets a predicted gap close.
+//  2. free velocities v_free = v^n + h M^-1 f(t + theta h) (gravity, piston pressure).
+//  3. q = local velocities at v_free; the warm-start impulses are applied to the bodies.
+//  4. Gauss-Seidel sweeps with the bipotential corrector until the relative impulse change
+//     and the normalised residual are below the tolerance, or the cap (not converged).
+//  5. positions q^{n+1} = q^n + h((1 - theta) v^n + theta v^{n+1}), piston included.
+//  6. penetration: the overlap of every table pair at q^{n+1}.
+// The caller then computes grain stresses (stress.cpp), checks Coulomb-Mohr and
+// fragments (fragmentation.cpp), and writes output.
+//
+// Penetration stays bounded because a contact is active from a positive predicted gap
+// and the Signorini condition acts on u~_n = u_n^{n+1} + max(g~, 0)/h >= 0: a gap may
+// close at most at the rate g~/h. Then g^{n+1} = g~ + h theta u_n >= (1 - theta) g~ >= 0,
+// and at the next step g~' = g^{n+1} + h(1 - theta) u_n >= 0 too, so the (1 - theta) part
+// of the theta-scheme, which the solve cannot control, never overlaps (with the bound
+// g~/(h theta) it would, by up to h(1 - theta)|u_n|). An existing overlap (g~ <= 0) is
+// held (u_n >= 0), not pushed out: no energy is injected and static forces stay exact.
+// A converged step thus creates no overlap beyond the linearisation of the normal (second
+// order in h, opening for convex discs) and the tolerance; unconverged steps (a jam) can,
+// and the history's penetration column shows it.
+#include "stepper.hpp"
+
+#include "fc2d.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+
+namespace dem2d {
+
+namespace {
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
+StepInfo Stepper::step(double t, bool timing) {
+  StepInfo info;
+  const double h = p_.dt, theta = p_.theta;
+  const std::size_t n = w_.n();
+  Body* b = w_.body.data();
+  double t0 = timing ? now() : 0;
+
+  // 1. Detection. The reach covers what the fastest pair can close in a step.
+  double vmax = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    vmax = std::max(vmax, std::hypot(b[i].vx, b[i].vy));
+  double g = std::hypot(w_.gx, w_.gy);
+  double rmax = n ? *std::max_element(w_.r.begin(), w_.r.end()) : 0;
+  double reach = std::min(2.0 * h * (2.0 * vmax + std::fabs(w_.wall(kPiston).vy) + h * g),
+                          2.0 * rmax);
+  std::swap(old_, table_);
+  info.detect = detect_contacts(w_, p_.alert, reach, grid_, old_, table_);
+  auto& cs = table_.c;
+
+  vx0_.resize(n + kWalls);
+  vy0_.resize(n + kWalls);
+  w0_.resize(n + kWalls);
+  for (std::size_t k = 0; k < n + kWalls; ++k) {
+    vx0_[k] = b[k].vx;
+    vy0_[k] = b[k].vy;
+    w0_[k] = b[k].w;
+  }
+  double wsum = 0;
+  table_.wn.resize(cs.size());
+  table_.wt.resize(cs.size());
+  for (std::size_t a = 0; a < cs.size(); ++a) {
+    Contact& c = cs[a];
+    const Body& bi = b[c.i];
+    const Body& bj = b[c.j];
+    const double tx = -c.ny, ty = c.nx;
+    // Local Delassus block of a disc pair: W_nn = sum m^-1 (n.n), W_tt = sum m^-1 + l^2/I.
+    const double wn = bi.imx * c.nx * c.nx + bi.imy * c.ny * c.ny + bj.imx * c.nx * c.nx +
+                      bj.imy * c.ny * c.ny;
+    table_.wn[a] = wn;
+    table_.wt[a] = bi.imx * tx * tx + bi.imy * ty * ty + bj.imx * tx * tx + bj.imy * ty * ty +
+                   c.ri * c.ri * bi.iI + c.rj * c.rj * bj.iI;
+    c.gamma = p_.gamma / wn;
+    wsum += wn;
+    const double un0 = (bj.vx - bi.vx) * c.nx + (bj.vy - bi.vy) * c.ny;
+    const double gt = table_.gap[a] + h * (1.0 - theta) * un0;
+    c.shift = std::max(gt, 0.0) / h;
+  }
+  const double wref = cs.empty() ? 1.0 : wsum / static_cast<double>(cs.size());
+  double t1 = timing ? now() : 0;
+
+  // 2. Free velocities.
+  for (std::size_t i = 0; i < n; ++i) {
+    b[i].vx += h * w_.gx;
+    b[i].vy += h * w_.gy;
+  }
+  if (w_.has_piston && w_.pressure_piston) {
+    const double p = w_.pressure0 + w_.pressure_rate * (t + theta * h);
+    b[n + kPiston].vy += h * (w_.gy - p * w_.width * w_.thickness / w_.piston_mass);
+  }
+
+  // 3. Free local velocities q, then the warm start.
+  table_.qn.resize(cs.size());
+  table_.qt.resize(cs.size());
+  double q2 = 0;
+  for (std::size_t a = 0; a < cs.size(); ++a) {
+    const Contact& c = cs[a];
+    const Body& bi = b[c.i];
+    const Body& bj = b[c.j];
+    const double dvx = bj.vx - bi.vx, dvy = bj.vy - bi.vy;
+    table_.qn[a] = dvx * c.nx + dvy * c.ny + c.shift;
+    table_.qt[a] = -dvx * c.ny + dvy * c.nx - c.rj * bj.w - c.ri * bi.w;
+    // The scale of the residual uses the physical free velocity (without the gap shift:
+    // a pair 0.1 mm apart would otherwise count as closing at 10 m/s).
+    const double qn0 = table_.qn[a] - c.shift;
+    q2 += qn0 * qn0 + table_.qt[a] * table_.qt[a];
+  }
+  info.qnorm = std::sqrt(q2);
+  const std::size_t nb = n + kWalls;
+  metric_.free.assign(b, b + nb);
+  metric_.mx.resize(nb);
+  metric_.my.resize(nb);
+  metric_.mI.resize(nb);
+  for (std::size_t k = 0; k < nb; ++k) {
+    metric_.mx[k] = b[k].imx > 0 ? 1.0 / b[k].imx : 0.0;
+    metric_.my[k] = b[k].imy > 0 ? 1.0 / b[k].imy : 0.0;
+    metric_.mI[k] = b[k].iI > 0 ? 1.0 / b[k].iI : 0.0;
+  }
+  if (!dump_path_.empty()) {
+    write_fc2d(dump_path_, w_, table_, p_.mu, wref);
+    dump_path_.clear();
+  }
+  for (const Contact& c : cs) {
+    if (c.rn == 0 && c.rt == 0) continue;
+    Body& bi = b[c.i];
+    Body& bj = b[c.j];
+    const double px = c.rn * c.nx - c.rt * c.ny, py = c.rn * c.ny + c.rt * c.nx;
+    bj.vx += bj.imx * px; bj.vy += bj.imy * py; bj.w -= bj.iI * c.rj * c.rt;
+    bi.vx -= bi.imx * px; bi.vy -= bi.imy * py; bi.w -= bi.iI * c.ri * c.rt;
+  }
+
+  // 4. Gauss-Seidel.
+  SolveOptions o;
+  o.tolerance = p_.tolerance;
+  o.max_iterations = p_.max_iterations;
+  o.local_iterations = p_.local_iterations;
+  o.mu = p_.mu;
+  o.rho = 1.0 / wref;
+  o.qnorm = info.qnorm;
+  o.qn = table_.qn.data();
+  o.qt = table_.qt.data();
+  o.wn = table_.wn.data();
+  o.wt = table_.wt.data();
+  o.fixed_sweeps = p_.fixed_sweeps;
+  // A jam needs an imposed velocity: only a velocity-driven piston in contact can make the
+  // problem infeasible. Elsewhere (force-driven, fixed walls) a stagnating solve is slow,
+  // not impossible, and runs to the cap (a collapse can look like a jam for a while).
+  bool kinematic = false;
+  if (w_.has_piston && !w_.pressure_piston)
+    for (const Contact& c : cs) kinematic = kinematic || c.j == static_cast<int>(n) + kPiston;
+  o.jam_window = kinematic ? p_.jam_window : 0;
+  o.trace = std::getenv("DEM2D_TRACE") != nullptr;
+  info.solve = gauss_seidel(cs, b, nb, metric_, o);
+  double t2 = timing ? now() : 0;
+  info.t_detect = t1 - t0;
+  info.t_solve = t2 - t1;
+  if (!info.solve.finite) return info;
+
+  // 5. Positions (theta-weighted velocities).
+  for (std::size_t i = 0; i < n; ++i) {
+    w_.x[i] += h * ((1.0 - theta) * vx0_[i] + theta * b[i].vx);
+    w_.y[i] += h * ((1.0 - theta) * vy0_[i] + theta * b[i].vy);
+  }
+  if (w_.has_piston)
+    w_.piston_y += h * ((1.0 - theta) * vy0_[n + kPiston] + theta * b[n + kPiston].vy);
+
+  // 6. Penetration at the end of the step, over the table's pairs.
+  double pen = 0;
+  for (const Contact& c : cs) {
+    const std::size_t i = c.i;
+    double gap;
+    if (static_cast<std::size_t>(c.j) < n) {
+      gap = std::hypot(w_.x[c.j] - w_.x[i], w_.y[c.j] - w_.y[i]) - w_.r[i] - w_.r[c.j];
+    } else {
+      switch (c.j - static_cast<int>(n)) {
+        case kFloor: gap = w_.y[i] - w_.r[i]; break;
+        case kLeft: gap = w_.x[i] - w_.r[i]; break;
+        case kRight: gap = w_.width - w_.x[i] - w_.r[i]; break;
+        default: gap = w_.piston_y - w_.y[i] - w_.r[i]; break;
+      }
+    }
+    pen = std::max(pen, -gap);
+  }
+  info.penetration = pen;
+  return info;
+}
+
+}  // namespace dem2d

@@ -1,0 +1,59 @@
+// One Moreau-Jean time step of the rigid discs (see stepper.cpp for the order).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "contact_table.hpp"
+#include "gauss_seidel.hpp"
+#include "grid.hpp"
+#include "world.hpp"
+
+namespace dem2d {
+
+struct StepParams {
+  double dt = 1e-5;
+  double theta = 0.5;
+  double tolerance = 1e-6;
+  int max_iterations = 2000;
+  double gamma = 0.5;         // relative to 1 / W_nn of each contact's block
+  int local_iterations = 1;
+  double alert = 0.05;        // activation distance, fraction of the smaller radius
+  double mu = 0.2;
+  bool fixed_sweeps = false;  // benchmark mode
+  int jam_window = 50;  // sweeps between jam checks (0: off)
+};
+
+struct StepInfo {
+  SolveResult solve;
+  DetectStats detect;
+  double penetration = 0;  // largest overlap at the end of the step, m
+  double qnorm = 0;
+  double t_detect = 0, t_solve = 0;  // seconds (only when timing is on)
+};
+
+class Stepper {
+ public:
+  Stepper(World& w, const StepParams& p) : w_(w), p_(p) {}
+  // Advances from t to t + dt; returns what the solve did. Positions stay unchanged when
+  // the solve produced NaN/Inf (info.solve.finite == false).
+  StepInfo step(double t, bool timing = false);
+  const ContactTable& contacts() const { return table_; }
+  ContactTable& contacts() { return table_; }
+  const StepParams& params() const { return p_; }
+  void set_params(const StepParams& p) { p_ = p; }
+  // Velocities at the beginning of the last step (grains, then the piston), for eq. (4).
+  const std::vector<double>& w_begin() const { return w0_; }
+  // Writes the local problem of the next step to `path` (Siconos fc2d text format).
+  void set_dump(const std::string& path) { dump_path_ = path; }
+
+ private:
+  World& w_;
+  StepParams p_;
+  ContactTable table_, old_;
+  CellGrid grid_;
+  std::vector<double> vx0_, vy0_, w0_;
+  BodyMetric metric_;
+  std::string dump_path_;
+};
+
+}  // namespace dem2d

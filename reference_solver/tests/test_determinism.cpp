@@ -1,0 +1,70 @@
+// Two runs of the same scene give byte-identical output (run.json apart from its wall
+// time, start time and the "timing" measurements).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <regex>
+
+#include "helpers.hpp"
+#include "run.hpp"
+
+using namespace dem2d;
+using namespace dem2d_test;
+namespace fs = std::filesystem;
+
+namespace {
+// 20 discs in a 4 x 5 lattice with jitter, a velocity piston, fragmentation: contacts,
+// impacts, breakages and a jam within a short run.
+std::string scene_text() {
+  std::string x, y, r;
+  for (int k = 0; k < 20; ++k) {
+    int i = k % 4, j = k / 4;
+    char b[64];
+    std::snprintf(b, sizeof b, "%s%.6f", k ? ", " : "", 0.006 + 0.0105 * i + 0.0003 * (j % 2));
+    x += b;
+    std::snprintf(b, sizeof b, "%s%.6f", k ? ", " : "", 0.0051 + 0.0102 * j);
+    y += b;
+    r += std::string(k ? ", " : "") + (k % 3 ? "0.005" : "0.0045");
+  }
+  return "name = \"det\"\nthickness = 0.01\ngravity = [0.0, -9.81]\nduration = 0.01\n"
+         "output_interval = 0.0005\nsnapshot_times = [0.0, 0.005, 0.01]\n"
+         "[material]\ndensity = 1000.0\nfriction = 0.3\ncompressive_strength = 2.0e5\n"
+         "tensile_strength = 0.2e5\n[box]\nwidth = 0.0445\n[piston]\ny0 = 0.056\n"
+         "control = \"velocity\"\nvelocity = 1.0\n[grains]\nx = [" + x + "]\ny = [" + y +
+         "]\nradius = [" + r + "]\n[fragmentation]\nenabled = true\n[rev]\nband = [0.3, 0.7]\n";
+}
+
+std::string strip_volatile(std::string meta) {
+  meta = std::regex_replace(meta, std::regex("\"wall_seconds\": [^,\\n]*"), "W");
+  meta = std::regex_replace(meta, std::regex("\"started\": \"[^\"]*\""), "S");
+  meta = std::regex_replace(meta, std::regex("\"timing\": \\{[^}]*\\}"), "T");
+  return meta;
+}
+}  // namespace
+
+TEST(Determinism, TwoRunsAreByteIdentical) {
+  std::string d = temp_dir();
+  std::string scene = write_file(d, "det.toml", scene_text());
+  RunOptions o;
+  o.scene = scene;
+  o.out = d + "/a";
+  int rc = run_command(o);
+  EXPECT_TRUE(rc == 0 || rc == 3);
+  o.out = d + "/b";
+  EXPECT_EQ(run_command(o), rc);
+  const std::string breakage = slurp(d + "/a/breakage.csv");
+  EXPECT_GT(std::count(breakage.begin(), breakage.end(), '\n'), 1) << "the scene should break grains";
+  int files = 0;
+  for (auto& e : fs::recursive_directory_iterator(d + "/a")) {
+    if (!e.is_regular_file()) continue;
+    std::string rel = fs::relative(e.path(), d + "/a").string();
+    std::string a = slurp(e.path().string()), b = slurp(d + "/b/" + rel);
+    if (rel == "run.json") {
+      a = strip_volatile(a);
+      b = strip_volatile(b);
+    }
+    EXPECT_EQ(a, b) << rel;
+    ++files;
+  }
+  EXPECT_EQ(files, 9);  // history, breakage, run.json, 3 x (grains, contacts)
+}
