@@ -1,0 +1,169 @@
+"""The three stock contact laws, and the critical time step of each for 2D discs.
+
+`[engine.yade] law`:
+- "viscoelastic": ViscElMat + Ip2_ViscElMat_ViscElMat_ViscElPhys + Law2_ScGeom_ViscElPhys_Basic.
+  kn = E r_eq-style (E r for equal discs and for disc-wall), ks = poisson * kn, and a
+  normal dashpot that YADE solves so that a binary impact has the restitution en
+  (Schwager & Poeschel's formula with the no-tension cut-off, so en = 0.01 needs an
+  over-damped dashpot, zeta = 4.8).
+- "cundall-strack": FrictMat + Ip2_FrictMat_FrictMat_FrictPhys + Law2_ScGeom_FrictPhys_CundallStrack.
+  Same kn, ks; elastic (no dissipation but Coulomb slip).
+- "mindlin": FrictMat + Ip2_FrictMat_FrictMat_MindlinPhys(en) + Law2_ScGeom_MindlinPhys_Mindlin.
+  3D Hertz-Mindlin with the true Poisson ratio; en gives Tsuji's nonlinear damping.
+
+Critical step (`critical_step`). YADE's PWaveTimeStep() = min r sqrt(rho/E) assumes 3D
+spheres; our discs weigh rho pi r^2 T, i.e. 0.75 T/r times a sphere, up to 8x more for
+the smallest fragments at T = 10 mm, so it would waste a factor 2.5-8 in steps. We use
+the stability limit of YADE's leapfrog (velocity of the dashpot lagged half a step) on
+the stiffest two-body contact oscillator the grains can form:
+
+    dt_c = 2 (sqrt(1 + zeta^2) - zeta) / omega,   omega^2 = k / m_eff
+
+(the classic bound for the central-difference scheme with viscous damping, which the
+lagged-velocity leapfrog shares; zeta = 0 gives 2/omega). Oscillators considered, for
+every grain: the pair with an equal grain (m_eff = m/2; for a pair of unequal grains
+omega is lower than for the smaller one's equal pair), the grain on a fixed wall
+(m_eff = m), the grain under the pressure piston (m_eff = m m_p / (m + m_p)), and the
+tangential-rotational mode of each (discs: inverse mass 3/m_eff, stiffness ks). The
+coordination (several contacts on one grain) lowers the true limit below this one-contact
+value, by about 1/sqrt(z/2) in a dense packing: `dt_safety` (a fraction of dt_c) covers
+it. dt_c is recomputed after every breakage: the smallest fragment governs.
+"""
+import math
+
+import numpy as np
+
+LAWS = ("viscoelastic", "cundall-strack", "mindlin")
+
+
+def restitution_from_damping(zeta):
+    """Normal restitution of a linear spring-dashpot with no-tension cut-off (YADE's
+    get_en_from_cn, after Schwager & Poeschel 2007), as a function of zeta = c/(2 sqrt(k m))."""
+    beta, w0 = zeta, 1.0
+    if beta < w0 / math.sqrt(2):
+        w = math.sqrt(w0 * w0 - beta * beta)
+        return math.exp(-beta / w * (math.pi - math.atan(2 * beta * w / (w * w - beta * beta))))
+    if beta < w0:
+        w = math.sqrt(w0 * w0 - beta * beta)
+        return math.exp(-beta / w * math.atan(-2 * beta * w / (w * w - beta * beta)))
+    if beta == w0:
+        beta += 1e-9
+    W = math.sqrt(beta * beta - w0 * w0)
+    return math.exp(-beta / W * math.log((beta + W) / (beta - W)))
+
+
+def viscoelastic_zeta(en):
+    """Damping ratio YADE's Ip2_ViscElMat_ViscElMat_ViscElPhys gives the pair it designs for
+    (bisection on restitution_from_damping; en = 1 -> 0)."""
+    if en >= 1.0:
+        return 0.0
+    lo, hi = 1e-12, 1e3
+    for _ in range(200):
+        mid = math.sqrt(lo * hi)
+        if restitution_from_damping(mid) > en:
+            lo = mid
+        else:
+            hi = mid
+    return math.sqrt(lo * hi)
+
+
+def tsuji_zeta(en):
+    """Damping ratio of Law2_ScGeom_MindlinPhys_Mindlin with Ip2's en (Tsuji 1992):
+    cn = alpha sqrt(m) uN^(1/4), zeta = cn / (2 sqrt(m kn_tangent)) = sqrt(5/6) (-ln en)/sqrt(ln^2 en + pi^2)."""
+    if en >= 1.0:
+        return 0.0
+    le = math.log(en)
+    return math.sqrt(5.0 / 6.0) * (-le) / math.sqrt(le * le + math.pi ** 2)
+
+
+def oscillator_step(k, m_eff, zeta):
+    """Stability limit of the explicit scheme on k, m_eff with damping ratio zeta (arrays)."""
+    omega = np.sqrt(np.asarray(k, dtype=float) / np.asarray(m_eff, dtype=float))
+    z = np.asarray(zeta, dtype=float)
+    return 2.0 * (np.sqrt(1.0 + z * z) - z) / omega
+
+
+class Law:
+    """One stock law: the YADE material and functors, and its critical step."""
+
+    def __init__(self, name, young, poisson, en, friction, density, reference_stress):
+        if name not in LAWS:
+            raise ValueError(f"unknown law {name!r}")
+        self.name, self.young, self.poisson, self.en = name, young, poisson, en
+        self.friction, self.density = friction, density
+        # mindlin only: Hertz stiffness is taken at the overlap where a grain carries a
+        # contact force of reference_stress * (2 r T) (the breaking stress if known).
+        self.reference_stress = reference_stress
+
+    # --- YADE objects -----------------------------------------------------------------
+    def material(self):
+        import yade.wrapper as w
+        phi = math.atan(self.friction)
+        if self.name == "viscoelastic":
+            # en and et both finite selects YADE's (young, poisson, en) branch: cs = 0.
+            return w.ViscElMat(young=self.young, poisson=self.poisson, en=self.en, et=1.0,
+                               frictionAngle=phi, density=self.density, label="grains")
+        return w.FrictMat(young=self.young, poisson=self.poisson, frictionAngle=phi,
+                          density=self.density, label="grains")
+
+    def functors(self):
+        """(Ip2, Law2) instances."""
+        import yade.wrapper as w
+        if self.name == "viscoelastic":
+            return w.Ip2_ViscElMat_ViscElMat_ViscElPhys(), w.Law2_ScGeom_ViscElPhys_Basic()
+        if self.name == "cundall-strack":
+            return w.Ip2_FrictMat_FrictMat_FrictPhys(), w.Law2_ScGeom_FrictPhys_CundallStrack()
+        ip2 = w.Ip2_FrictMat_FrictMat_MindlinPhys()
+        if self.en < 1.0:
+            ip2.en = w.MatchMaker(algo="val", val=self.en)
+        return ip2, w.Law2_ScGeom_MindlinPhys_Mindlin()
+
+    # --- stiffness and damping of the oscillators ----------------------------------------
+    def _pair_kn(self, r, wall, thickness):
+        """Normal (tangent) stiffness of grain r with an equal grain, or with a wall."""
+        E, nu = self.young, self.poisson
+        if self.name in ("viscoelastic", "cundall-strack"):
+            return E * r                                   # 2E r * 2E r / (2E r + 2E r)
+        # Hertz: E* = E / (2 (1 - nu^2)), R* = r/2 (YADE's wall 'radius' is the sphere's)
+        Es, Rs = E / (2.0 * (1.0 - nu * nu)), 0.5 * r
+        F = self.reference_stress * 2.0 * r * thickness
+        kno = 4.0 / 3.0 * Es * np.sqrt(Rs)
+        return 1.5 * kno ** (2.0 / 3.0) * F ** (1.0 / 3.0)   # dF/d(delta) at F
+
+    def _ks_ratio(self):
+        if self.name in ("viscoelastic", "cundall-strack"):
+            return self.poisson
+        nu = self.poisson                      # Mindlin: ks/kn = 2 (1 - nu) / (2 - nu)
+        return 2.0 * (1.0 - nu) / (2.0 - nu)
+
+    def critical_step(self, radius, mass, thickness, piston_mass=None):
+        """(dt_c, {oscillator: its step}) over every grain; see the module docstring."""
+        r = np.asarray(radius, dtype=float)
+        m = np.asarray(mass, dtype=float)
+        if len(r) == 0:
+            return math.inf, {}
+        kn = self._pair_kn(r, False, thickness)
+        ks = self._ks_ratio() * kn
+        if self.name == "viscoelastic":
+            z = viscoelastic_zeta(self.en)
+            # YADE designs cn for the pair's reduced mass: m/2 for an equal pair, m for a
+            # wall (scene_builder gives walls a huge mass), m m_p/(m + m_p) for the piston.
+            zeta_pair = zeta_wall = zeta_piston = z
+            zeta_t = 0.0
+        elif self.name == "mindlin":
+            z = tsuji_zeta(self.en)
+            zeta_pair = zeta_wall = zeta_piston = z
+            zeta_t = z * math.sqrt(3.0 * kn.mean() / ks.mean()) if ks.mean() > 0 else 0.0
+        else:
+            zeta_pair = zeta_wall = zeta_piston = zeta_t = 0.0
+        steps = {
+            "pair normal": oscillator_step(kn, m / 2, zeta_pair),
+            "wall normal": oscillator_step(kn, m, zeta_wall),
+            "pair tangential": oscillator_step(3.0 * ks, m / 2, zeta_t),
+            "wall tangential": oscillator_step(3.0 * ks, m, zeta_t),
+        }
+        if piston_mass:
+            me = m * piston_mass / (m + piston_mass)
+            steps["piston normal"] = oscillator_step(kn, me, zeta_piston)
+        mins = {k: float(np.min(v)) for k, v in steps.items()}
+        return min(mins.values()), mins

@@ -1,0 +1,56 @@
+#!/usr/bin/python3
+"""YADE engine: run a scene v1 into a run-output-v1 folder.
+
+    PYTHONPATH=/usr/lib/x86_64-linux-gnu/yade-double/py:REPO OMP_NUM_THREADS=1 \\
+        /usr/bin/python3 yade_scripts/run_scene.py SCENE --out DIR [--set key=value ...]
+    /usr/bin/python3 yade_scripts/run_scene.py --version
+
+YADE is imported as a module (no console, no XMLRPC listener). The scene is validated by
+comparison.scene.load_scene, the one implementation of the schema's rules, before YADE
+is even imported: bad input exits with status 2 and its one-line message, writing
+nothing. Exit status: 0 ok, 2 bad input, 3 unstable (the folder is complete, run.json
+says why).
+"""
+import argparse
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+
+def parser():
+    ap = argparse.ArgumentParser(prog="run_scene.py", description=__doc__.splitlines()[0])
+    ap.add_argument("scene", nargs="?")
+    ap.add_argument("--out")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    ap.add_argument("--version", action="store_true", help="print the YADE version and exit")
+    return ap
+
+
+def main(argv=None):
+    ap = parser()
+    a = ap.parse_args(argv)
+    from yade_scripts import boot
+    if a.version:
+        print(boot.version())
+        return 0
+    if not a.scene or not a.out:
+        ap.print_usage(sys.stderr)
+        print("run_scene.py: error: SCENE and --out DIR are required", file=sys.stderr)
+        return 2
+    from comparison.errors import SceneError
+    from comparison.scene import load_scene
+    try:
+        scene = load_scene(a.scene, a.set)
+    except SceneError as e:
+        print(e, file=sys.stderr)
+        return 2
+    boot.import_yade(scene["engine.yade.threads"])
+    from yade_scripts.simulation import Run
+    return Run(scene, a.out, boot.version()).execute()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,178 @@
+"""The step loop: one YADE step at a time, the breakage hook, rows, snapshots, stability.
+
+Why a Python loop around O.step() rather than O.run() with PyRunners: measured here, one
+O.step() of the 36-body oedometer costs 9 us, O.run() 16 us per step, and a PyRunner
+adds about 20 us per call (it re-parses its command string): with check_interval = 1 a
+PyRunner alone would cost twice the physics. The loop calls the hook as a Python
+function at the same point of the step (after NewtonIntegrator, the last engine).
+`[engine.yade] hook = "pyrunner"` runs the very same hook from a PyRunner appended to
+O.engines (iterPeriod = check_interval) instead; the results are identical
+(tests/test_yade_runs.py checks it), only slower.
+
+The time step is dt_safety times the critical step of laws.Law.critical_step, set at the
+start and after every breakage (never inside a step: YADE adds dt to the time after the
+engines ran).
+"""
+import builtins
+import math
+import sys
+import time as _time
+
+from comparison.runio import RunWriter
+
+from . import history as hist
+from .breakage import Breakage
+from .scene_builder import build
+from .stability import FACTOR, Monitor, escaped
+
+HOOK_NAME = "_yade_scripts_breakage_hook"
+CHECK_EVERY = 16        # steps between energy checks
+
+
+def engine_params(scene):
+    """The effective [engine.yade] values (defaults applied by the loader)."""
+    p = {k: scene[f"engine.yade.{k}"] for k in
+         ("law", "young", "poisson", "en", "dt_safety", "threads", "hook")}
+    p["reference_stress"] = scene.get("material.compressive_strength", 1.0e6)
+    return p
+
+
+class Run:
+    def __init__(self, scene, out, version):
+        self.scene, self.out, self.version = scene, out, version
+        self.params = engine_params(scene)
+        self.hook_seconds = 0.0
+        self.dts = []
+
+    # --- time step -------------------------------------------------------------------
+    def set_dt(self):
+        from yade import O
+        m = self.model
+        g = m.grains
+        live = g.live()
+        r = [g.radius[i] for i in live]
+        mass = [g.mass[i] for i in live]
+        dtc, parts = m.law.critical_step(r, mass, m.thickness, m.piston_mass)
+        if not math.isfinite(dtc):        # no grain left: any step will do
+            dtc = self.dts[-1] / self.params["dt_safety"] if self.dts else 1e-6
+        dt = self.params["dt_safety"] * dtc
+        O.dt = dt
+        self.dts.append(dt)
+        self.critical = (dtc, min(parts, key=parts.get) if parts else "")
+        return dt
+
+    # --- the hook -------------------------------------------------------------------------
+    def hook(self, t_end):
+        t0 = _time.process_time()
+        failing = self.brk.check()
+        if failing:
+            if t_end + 0.5 * self.dt_now >= self.t_next:
+                # a row is due: its forces and stresses are this step's, before its
+                # breakages erase the parents (README; dem2d does the same)
+                self.pre = hist.observe(self.model, t_end)
+            d_ke, d_pe = self.brk.replace(failing, t_end, self.writer)
+            self.monitor.on_breakage(d_ke, d_pe)
+            self.broke = True
+        self.hook_seconds += _time.process_time() - t0
+
+    def _pyrunner_hook(self):
+        from yade import O
+        self.hook(O.time + O.dt)
+
+    # --- main ---------------------------------------------------------------------------
+    def execute(self):
+        """Runs the scene; returns the exit status (0 ok, 3 unstable)."""
+        from yade import O, utils
+        from yade.minieigenHP import Vector3
+        import yade.wrapper as w
+        scene, params = self.scene, self.params
+        frag_on = bool(scene.has("fragmentation") and scene.get("fragmentation.enabled"))
+        ci = scene["fragmentation.check_interval"] if frag_on else 0
+        use_runner = frag_on and params["hook"] == "pyrunner"
+        runner = None
+        if use_runner:
+            main = sys.modules["__main__"].__dict__
+            main[HOOK_NAME] = builtins.__dict__[HOOK_NAME] = self._pyrunner_hook
+            runner = w.PyRunner(command=f"{HOOK_NAME}()", iterPeriod=ci, label="breakage")
+            runner.iterLast = -1            # fires on steps ci, 2 ci, ... (1-based)
+        self.model = model = build(scene, params, runner)
+        self.brk = brk = Breakage(model)
+        self.monitor = mon = Monitor(model)
+        sched = hist.Schedule(scene)
+        self.broke = False
+        dt0 = self.set_dt()
+        status, message, steps = "ok", "", 0
+        pid = model.piston_id
+        pressure = model.piston == "pressure"
+        setperm = O.forces.setPermF
+        step = O.step
+        t_next = self.t_next = sched.next_time()
+        self.pre = None
+        wall0, cpu0 = _time.perf_counter(), _time.process_time()
+        with RunWriter(self.out, "yade", self.version, scene,
+                       extra_columns=["unbalanced_force"]) as writer:
+            self.writer = writer
+            if params["threads"] > 1:
+                writer.warn(f"[engine.yade] threads = {params['threads']}: YADE runs with "
+                            f"several threads are not bit-reproducible")
+            while not sched.done:
+                dt = self.dt_now = O.dt
+                drive = 0.0
+                if pressure:
+                    drive = model.pressure_force(O.time)
+                    setperm(pid, Vector3(0.0, -drive, 0.0))
+                step()
+                steps += 1
+                mon.after_step(dt, drive)
+                if ci and not use_runner and steps % ci == 0 and brk.cand:
+                    self.hook(O.time)
+                if self.broke:
+                    self.broke = False
+                    self.set_dt()
+                t = O.time
+                due = t + 0.5 * dt >= t_next
+                if due or steps % CHECK_EVERY == 0:
+                    why = mon.check()
+                    if why:
+                        status, message = "unstable", why
+                        break
+                if not due:
+                    continue
+                nrows, snaps = sched.take(t, dt)
+                state = hist.observe(model, t)
+                solved, self.pre = self.pre or state, None
+                py = O.bodies[pid].state.pos[1] if pid is not None else None
+                why = escaped(model, state, py)
+                if why:
+                    status, message = "unstable", why
+                    break
+                if nrows:
+                    values = hist.row(model, state, solved, brk.broken, utils.unbalancedForce())
+                    for _ in range(nrows):
+                        writer.history(values)
+                for s in snaps:
+                    g, c = hist.snapshot_rows(state, solved)
+                    writer.snapshot(s, t, g, c)
+                t_next = self.t_next = sched.next_time()
+            wall = _time.perf_counter() - wall0
+            cpu = _time.process_time() - cpu0
+            crit, osc = self.critical
+            parameters = dict(params)
+            parameters.pop("reference_stress")
+            if params["law"] == "mindlin":
+                parameters["mindlin_reference_stress"] = params["reference_stress"]
+            parameters.update({
+                "dt_initial": dt0, "dt_min": min(self.dts), "dt_max": max(self.dts),
+                "dt_changes": len(self.dts) - 1, "critical_step_last": crit,
+                "critical_oscillator_last": osc, "omp_threads": O.numThreads,
+                "check_interval": ci, "hook_cpu_seconds": self.hook_seconds,
+                "loop_wall_seconds": wall, "loop_cpu_seconds": cpu,
+                "hook_share": self.hook_seconds / cpu if cpu > 0 else 0.0,
+                "breakage_checks": brk.checks, "checks_decided_globally": brk.skipped,
+                "exact_checks": brk.exact_checks,
+                "max_kinetic_energy": mon.ke_max, "energy_bound_factor": FACTOR,
+            })
+            writer.finish(status, dt=dt0, steps=steps, simulated_time=O.time,
+                          failed_steps={"unstable": int(status == "unstable")},
+                          message=message, parameters=parameters)
+        return 0 if status == "ok" else 3

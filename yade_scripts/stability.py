@@ -1,0 +1,97 @@
+"""Blow-up detector: an energy bound, plus NaN/Inf and grains leaving the box.
+
+An explicit step above the critical one does not produce NaN at first: the contact
+oscillators gain energy every step, grains fly apart and contacts vanish, and the curve
+can still look plausible. A stable run obeys, at every step,
+
+    KE(t) <= KE(0) + W_piston(t) + B_gravity + B_breakage(t)
+
+(KE of the grains and of a pressure-driven piston; every contact law here stores or
+dissipates energy, never creates it): W_piston is the work done on the system by the
+piston (kinematic: sum of f_y v dt over the steps, f_y the grains' push; pressure: the
+drive's work -P dy), B_gravity the most potential energy gravity can release (each grain
+falling to the floor and crossing the box, the piston falling to the floor), B_breakage
+the kinetic and potential-bound increases at breakages (a "conserve" replacement may
+add a little). The run is declared unstable when KE exceeds FACTOR times the bound (plus
+a floor of 1e-12 J), or is not finite. FACTOR = 2 leaves room for the leapfrog's energy
+error at a stable step, which is bounded and far smaller, while a blow-up grows
+geometrically and crosses it within a few tens of steps.
+
+Grains whose centre leaves the box (or passes the piston) have overlapped a wall by more
+than their radius: the contact model has lost them, which is also reported as unstable.
+"""
+import math
+
+import numpy as np
+
+FACTOR = 2.0
+FLOOR = 1e-12          # J
+
+
+class Monitor:
+    def __init__(self, model):
+        from yade import O
+        self.model = model
+        gx, gy = model.gravity
+        g = model.grains
+        r = np.asarray(g.radius)
+        m = np.asarray(g.mass)
+        y = np.array([O.bodies[i].state.pos[1] for i in g.yid])
+        W = model.width
+        self.bound = float(np.sum(m * (abs(gy) * np.maximum(y - r, 0.0)
+                                       + abs(gx) * np.maximum(W - 2 * r, 0.0))))
+        self.pid = model.piston_id
+        if model.piston == "pressure":
+            self.bound += model.piston_mass * math.hypot(gx, gy) * model.scene["piston.y0"]
+        from yade import utils
+        self._ke = utils.kineticEnergy
+        self.ke0 = self._ke()
+        self.work = 0.0
+        self._f = O.forces.f
+        self._bodies = O.bodies
+        self.v = model.scene["piston.velocity"] if model.piston == "velocity" else 0.0
+        self.y_prev = self._bodies[self.pid].state.pos[1] if model.piston == "pressure" else 0.0
+        self.ke_max = self.ke0
+
+    def after_step(self, dt, drive_force):
+        """Accumulates the piston's work over the step just done."""
+        if self.model.piston == "velocity":
+            self.work += self._f(self.pid)[1] * self.v * dt
+        elif self.model.piston == "pressure":
+            y = self._bodies[self.pid].state.pos[1]
+            self.work -= drive_force * (y - self.y_prev)
+            self.y_prev = y
+
+    def on_breakage(self, d_ke, d_pe):
+        self.bound += max(d_ke, 0.0) + max(d_pe, 0.0)
+
+    def allowed(self):
+        return FACTOR * (self.ke0 + max(self.work, 0.0) + self.bound) + FLOOR
+
+    def check(self):
+        """None, or the reason the run is unstable."""
+        ke = self._ke()
+        self.ke_max = max(self.ke_max, ke) if math.isfinite(ke) else ke
+        if not math.isfinite(ke):
+            return f"kinetic energy is {ke} (NaN/Inf)"
+        lim = self.allowed()
+        if ke > lim:
+            return (f"blow-up: kinetic energy {ke:.6g} J exceeds {FACTOR:g} x the energy put in "
+                    f"({lim / FACTOR:.6g} J: initial kinetic + piston work + gravity and "
+                    f"breakage bounds); the time step is above the critical one")
+        return None
+
+
+def escaped(model, state, piston_y):
+    """None, or a message when a grain's centre is outside the box or above the piston."""
+    x, y = state.x, state.y
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        return "grain positions are NaN/Inf"
+    bad = (x < 0) | (x > model.width) | (y < 0)
+    if piston_y is not None:
+        bad |= y > piston_y
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        return (f"grain {int(state.gid[k])} left the box (centre at {x[k]:.6g}, {y[k]:.6g} m): "
+                f"it overlapped a wall by more than its radius")
+    return None
