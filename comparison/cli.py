@@ -43,6 +43,31 @@ def cmd_docs(a):
     return 0 if ok else 1
 
 
+def cmd_diff(a):
+    from . import diff
+    return diff.main(a.run_a, a.run_b, a.window, a.out)
+
+
+def cmd_study(a):
+    from . import study
+    return study.main(a.scene, a.set, engines=a.engine, jobs=a.jobs, timeout=a.timeout)
+
+
+def cmd_report(a):
+    from .report import build
+    return build.main(a.scene, a.set, results=a.results, out=a.out)
+
+
+def cmd_verify(a):
+    from . import verify
+    return verify.main(engines=a.engine, scenes=a.scene, jobs=a.jobs)
+
+
+def cmd_regold(a):
+    from . import regression
+    return regression.regold(engines=a.engine, reason=a.reason, cases=a.case)
+
+
 def _scene_args(p, out=True):
     p.add_argument("scene")
     if out:
@@ -61,6 +86,38 @@ def parser():
     _scene_args(p, out=False)
     p.set_defaults(func=cmd_check)
     sub.add_parser("engines", help="list engines").set_defaults(func=cmd_engines)
+    p = sub.add_parser("diff", help="metrics table of two runs (printed, CSV and JSON)")
+    p.add_argument("run_a", help="the run the other is measured against")
+    p.add_argument("run_b")
+    p.add_argument("--window", choices=["pre-break", "all", "both"], default="both",
+                   help="before the first breakage in either run, the whole run, or both")
+    p.add_argument("--out", metavar="PREFIX", help="writes PREFIX.csv and PREFIX.json "
+                   "(default: diff_<A>_<B> beside the runs)")
+    p.set_defaults(func=cmd_diff)
+    p = sub.add_parser("study", help="every available engine on a scene, then diff and report")
+    p.add_argument("scene")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    p.add_argument("--engine", action="append", choices=sorted(engines.REGISTRY),
+                   help="only this engine (repeatable; default: every available one)")
+    p.add_argument("--jobs", type=int, default=2, help="runs side by side (default 2)")
+    p.add_argument("--timeout", type=float, default=1800.0, help="seconds per run")
+    p.set_defaults(func=cmd_study)
+    p = sub.add_parser("report", help="reports/<scene>/index.html from the runs in results/")
+    p.add_argument("scene")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    p.add_argument("--results", help="folder with one run per engine (default results/<name>)")
+    p.add_argument("--out", help="report folder (default reports/<name>)")
+    p.set_defaults(func=cmd_report)
+    p = sub.add_parser("verify", help="analytic checks of scenes/verification/ in every engine")
+    p.add_argument("--engine", action="append", choices=sorted(engines.REGISTRY))
+    p.add_argument("--scene", action="append", help="only this verification scene (repeatable)")
+    p.add_argument("--jobs", type=int, default=2)
+    p.set_defaults(func=cmd_verify)
+    p = sub.add_parser("regold", help="rewrite the stored curves of tests/curves/ (on purpose)")
+    p.add_argument("--engine", action="append", choices=sorted(engines.REGISTRY))
+    p.add_argument("--case", action="append", help="only this stored-curve case (repeatable)")
+    p.add_argument("--reason", default="", help="why the curves change (goes into the header)")
+    p.set_defaults(func=cmd_regold)
     p = sub.add_parser("docs", help="regenerate scenes/README.md's key table")
     p.add_argument("--check", action="store_true", help="only report whether it is stale")
     p.set_defaults(func=cmd_docs)

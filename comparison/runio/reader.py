@@ -43,8 +43,9 @@ class Run:
 def _csv(path, columns, prefix=False):
     if not path.is_file():
         raise RunFormatError(f"{path}: missing")
+    # round_trip: the writers print shortest round-trip text, read it back exactly
     df = pd.read_csv(path, dtype={"fragments": str} if "fragments" in columns else None,
-                     keep_default_na=True)
+                     keep_default_na=True, float_precision="round_trip")
     got = list(df.columns)
     if (got[:len(columns)] if prefix else got) != list(columns):
         raise RunFormatError(f"{path}: expected columns {','.join(columns)}"

@@ -1,0 +1,1 @@
+"""The validation report: reports/<scene>/index.html, self-contained (PNGs embedded)."""
