@@ -68,6 +68,11 @@ def cmd_regold(a):
     return regression.regold(engines=a.engine, reason=a.reason, cases=a.case)
 
 
+def cmd_bench(a):
+    from . import bench
+    return bench.main(mode=a.mode, only=a.only, out=a.out)
+
+
 def _scene_args(p, out=True):
     p.add_argument("scene")
     if out:
@@ -118,6 +123,18 @@ def parser():
     p.add_argument("--case", action="append", help="only this stored-curve case (repeatable)")
     p.add_argument("--reason", default="", help="why the curves change (goes into the header)")
     p.set_defaults(func=cmd_regold)
+    p = sub.add_parser("bench", help="speed against accuracy, stability, scaling, Siconos peer "
+                       "into bench/ (README \"Benchmarks\")")
+    p.add_argument("--mode", choices=["quick", "full"], default="full",
+                   help="quick: the reduced version (under 5 minutes); full: everything")
+    p.add_argument("--only", action="append", metavar="PART",
+                   choices=["truth", "work_precision", "stability", "jam", "scaling", "siconos",
+                            "page"],
+                   help="run only this part (repeatable; the truth is run when a part needs "
+                        "it; the page is rebuilt from the parts already in bench/parts/); "
+                        "`--only page` only rebuilds the charts, summary.json and index.html")
+    p.add_argument("--out", help="output folder (default bench/)")
+    p.set_defaults(func=cmd_bench)
     p = sub.add_parser("docs", help="regenerate scenes/README.md's key table")
     p.add_argument("--check", action="store_true", help="only report whether it is stale")
     p.set_defaults(func=cmd_docs)
