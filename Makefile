@@ -7,13 +7,14 @@ SCENE  ?= scenes/oedometer32.toml
 BENCH  ?= full
 JOBS   ?= 2
 
+# python3-siconos: the peer solver; a test checks that Siconos reads dem2d's problem dumps.
 DEBS       := yade python3-numpy python3-scipy python3-pandas python3-matplotlib \
-              python3-pytest python3-tqdm cmake g++ make libtomlplusplus-dev libgtest-dev
-BENCH_DEBS := python3-siconos hyperfine
+              python3-pytest python3-tqdm python3-siconos cmake g++ make \
+              libtomlplusplus-dev libgtest-dev
 
 export PYTHON
 
-.PHONY: all deps bench-deps build run test ctest pytest report verify bench regold docs packing clean
+.PHONY: all deps build run test ctest pytest report verify bench regold docs packing clean
 
 all: build
 
@@ -30,9 +31,6 @@ endef
 
 deps:
 	$(call install_missing,$(DEBS))
-
-bench-deps: deps
-	$(call install_missing,$(BENCH_DEBS))
 
 build: deps
 	@cmake -S reference_solver -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
@@ -51,7 +49,7 @@ test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	$(PYTHON) -m pytest tests -q
 
-bench: build bench-deps
+bench: build
 	$(PYTHON) -m comparison bench --mode $(BENCH)
 
 regold: build

@@ -84,7 +84,7 @@ def test_rejects_a_3d_problem(tmp_path):
 
 
 def test_round_trip_through_siconos(tmp_path):
-    sn = pytest.importorskip("siconos.numerics")
+    import siconos.numerics as sn  # python3-siconos is a test dependency (make deps)
     p = _problem(nc=7)
     ours = tmp_path / "ours.dat"
     fc2d.write(ours, p, storage=1)

@@ -129,3 +129,18 @@ def test_study_never_reads_an_older_run_of_an_engine_that_fails_to_start(tmp_pat
     assert study.main(sc, ["duration=0.005"], root=tmp_path, with_verification=False) == 1
     assert not (res / "yade").exists()  # the older run is gone, not reported as this one
     assert "did not run" in capsys.readouterr().out
+
+
+def test_bench_section_embeds_the_scene_chart_or_says_how_to_make_it(tmp_path):
+    import json as _json
+    from comparison.report import bench_section
+    assert "make bench" in bench_section.section("oedometer32", tmp_path, bench=tmp_path / "none")
+    (tmp_path / "summary.json").write_text(_json.dumps({
+        "mode": "quick", "date": "d", "cpus": 2, "load_at_start": [0.5],
+        "work_precision": {"velocity": {
+            "cheapest": [{"group": "reference", "level": 0.01, "setting": "dt=5e-06 s",
+                          "wall_s": 0.034, "error": 0.0034}],
+            "speed_ratio_yade_over_reference": [{"level": 0.01, "yade_over_reference": 4.85}]}}}))
+    html = bench_section.section("oedometer32", tmp_path / "r", bench=tmp_path)
+    assert "dt=5e-06 s" in html and "4.85× at 1 %" in html and "../index.html" in html
+    assert "dt=5e-06" not in bench_section.section("column", tmp_path / "r", bench=tmp_path)

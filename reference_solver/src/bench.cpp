@@ -2,8 +2,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <iostream>
-#include <sys/resource.h>
+#include <string>
 
 #include "json.hpp"
 #include "run.hpp"
@@ -11,6 +12,16 @@
 #include "simulation.hpp"
 
 namespace dem2d {
+
+// Peak resident memory of this process (VmHWM, kB). Not getrusage's ru_maxrss: after a
+// fork from a large parent (a Python bench driver) it reports the parent's high-water mark.
+static long peak_rss_kb() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+  return -1;
+}
 
 int bench_step_command(const std::vector<std::string>& a) {
   std::string scene_path;
@@ -69,8 +80,6 @@ int bench_step_command(const std::vector<std::string>& a) {
     if (!rec.info.solve.converged) ++nc;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  struct rusage ru;
-  getrusage(RUSAGE_SELF, &ru);
   const double n = static_cast<double>(sim.world().n());
   Json j = Json::object();
   j["engine_version"] = version_line();
@@ -85,7 +94,7 @@ int bench_step_command(const std::vector<std::string>& a) {
   j["seconds_per_step"] = done ? wall / done : 0.0;
   j["detect_ns_per_grain"] = done ? 1e9 * t_detect / (done * n) : 0.0;
   j["gs_ns_per_contact_iteration"] = contact_sweeps > 0 ? 1e9 * t_solve / contact_sweeps : 0.0;
-  j["peak_rss_kb"] = static_cast<long>(ru.ru_maxrss);
+  j["peak_rss_kb"] = peak_rss_kb();
   std::cout << to_json(j) << "\n";
   return 0;
 }
