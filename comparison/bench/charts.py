@@ -19,6 +19,7 @@ FAMILY = {"reference": (REF, "o"), "yade viscoelastic": ("#d1495b", "s"),
           "yade cundall-strack": ("#e9a23b", "^"), "yade mindlin": ("#6a4c93", "D")}
 FAIL = "#f2c4c4"
 GREY = "#dddddd"
+NC = "#f28e2b"        # ring: a run with steps flagged not converged
 LEVELS = (0.1, 0.01, 0.001)
 
 
@@ -27,6 +28,19 @@ def _save(fig, path):
     plt.close(fig)
     return path
 
+
+
+def _frame(ax, xlabel, ylabel, title, log="", which="both"):
+    """Labels, title, legend and grid of one panel; log: "x", "y" or "xy"."""
+    if "x" in log:
+        ax.set_xscale("log")
+    if "y" in log:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which=which)
 
 def _f(v):
     try:
@@ -81,11 +95,7 @@ def truth(res, out):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_ylim(1e-5, 50)
-        ax.set_xlabel("reference time step dt [s]")
-        ax.set_ylabel("relative error against the truth [-]")
-        ax.set_title(f"errors at tolerance {info['tolerance']:g}; truth dt = {info['dt']:.3g} s")
-        ax.legend(fontsize=8)
-        ax.grid(alpha=0.3, which="both")
+        _frame(ax, "reference time step dt [s]", "relative error against the truth [-]", f"errors at tolerance {info['tolerance']:g}; truth dt = {info['dt']:.3g} s")
     fig.suptitle("Truth: the reference refined in dt (and tolerance) until the first breakage "
                  "stops moving", fontsize=12)
     fig.tight_layout()
@@ -117,6 +127,10 @@ def work_precision(res, out, truth_res):
                 ax.annotate("", (x, y * 2.2), (x, y), arrowprops=dict(arrowstyle="->", color=col, lw=0.8))
             ax.scatter(bad["wall_s"].fillna(d["wall_s"].min()), np.full(len(bad), top * 0.6),
                        marker="x", s=60, color=col, zorder=3)
+            # a completed run whose solver flagged steps (converged = 0) is ringed, not hidden
+            nc = g[(g["status"] == "not_converged") & g["error"].notna()]
+            ax.scatter(nc["wall_s"], nc["error"].clip(lower=1e-6), marker="o", s=110,
+                       facecolor="none", edgecolor=NC, linewidth=1.3, zorder=4)
             handles.append(Line2D([], [], marker=m, ls="", color=col, mec="k", label=fam))
         for eng, col in (("reference", REF), ("yade", "#d1495b")):
             f = d[(d["engine"] == eng) & d["on_front"].astype(bool)].sort_values("wall_s")
@@ -133,6 +147,9 @@ def work_precision(res, out, truth_res):
             handles.append(Patch(color=GREY, label=f"below the truth's uncertainty ({unc:.2g})"))
         ax.axhspan(top * 0.35, top, color=FAIL, zorder=0)
         handles.append(Patch(color=FAIL, label="failed runs (x: blown up / no result)"))
+        if (d["status"] == "not_converged").any():
+            handles.append(Line2D([], [], marker="o", ls="", ms=9, mfc="none", mec=NC, mew=1.3,
+                                  label="ringed: some steps not converged (failed_steps in the CSV)"))
         handles.append(Line2D([], [], marker="o", ls="", mfc="none", mec="k",
                               label="hollow + arrow: no breakage in the window (lower bound)"))
         for lv in LEVELS:
@@ -211,34 +228,20 @@ def stability(res, out):
         ax.plot(d["gamma"], d["residual"], "o-", label=f"{L} local iteration(s) per contact")
     ax.axvspan(2 / 3, max(1.6, loc["gamma"].max() * 1.05), color=FAIL, alpha=0.6,
                label="gamma W_nn > 2/3: one step does not contract")
-    ax.set_yscale("log")
-    ax.set_xlabel("gamma x W_nn (bipotential step, relative to the local block) [-]")
-    ax.set_ylabel(f"residual after {int(loc['sweeps'].max())} sweeps [-]")
-    ax.set_title("local problem (pressure twin, step 50)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
+    _frame(ax, "gamma x W_nn (bipotential step, relative to the local block) [-]", f"residual after {int(loc['sweeps'].max())} sweeps [-]", "local problem (pressure twin, step 50)", log="y")
     ax = axes[1]
     for L, d in g.groupby("local_iterations"):
         d = d.sort_values("gamma")
         ax.plot(d["gamma"], d["not_converged_fraction"], "o-", label=f"steps not converged, L={L}")
         ax.plot(d["gamma"], d["sweeps_per_step"] / 1000.0, "s--", label=f"sweeps per step / 1000, L={L}")
     ax.axvspan(2 / 3, max(1.6, g["gamma"].max() * 1.05), color=FAIL, alpha=0.6, label="gamma W_nn > 2/3")
-    ax.set_xlabel("gamma x W_nn [-]")
-    ax.set_ylabel("fraction of steps [-]; sweeps/1000 [-]")
-    ax.set_title(f"scene run, oedometer32_pressure, dt {g['dt_set'].iloc[0]:.3g} s")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+    _frame(ax, "gamma x W_nn [-]", "fraction of steps [-]; sweeps/1000 [-]", f"scene run, oedometer32_pressure, dt {g['dt_set'].iloc[0]:.3g} s", which="major")
     ax = axes[2]
     for L, d in g.groupby("local_iterations"):
         d = d.sort_values("gamma")
         ax.plot(d["gamma"], d["error"].clip(lower=1e-6), "o-", label=f"error, L={L}")
     ax.axvspan(2 / 3, max(1.6, g["gamma"].max() * 1.05), color=FAIL, alpha=0.6, label="gamma W_nn > 2/3")
-    ax.set_yscale("log")
-    ax.set_xlabel("gamma x W_nn [-]")
-    ax.set_ylabel("error against the truth [-]")
-    ax.set_title("error of the scene run")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
+    _frame(ax, "gamma x W_nn [-]", "error against the truth [-]", "error of the scene run", log="y")
     fig.tight_layout()
     paths.append(_save(fig, out / "stability_gamma.png"))
 
@@ -253,13 +256,7 @@ def stability(res, out):
     if len(bad):
         ax.axvspan(c["max_iterations"].min() * 0.8, bad["max_iterations"].max(), color=FAIL, alpha=0.6,
                    label="error > 10 %")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("Gauss-Seidel iteration cap max_iterations [sweeps]")
-    ax.set_ylabel("[-]")
-    ax.set_title(f"iteration cap, oedometer32_pressure, dt {c['dt_set'].iloc[0]:.3g} s")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
+    _frame(ax, "Gauss-Seidel iteration cap max_iterations [sweeps]", "[-]", f"iteration cap, oedometer32_pressure, dt {c['dt_set'].iloc[0]:.3g} s", log="xy")
     ax = axes[1]
     ax.plot(dt["dt_set"], dt["max_penetration_m"].astype(float), "o-", color="#444", label="largest penetration [m]")
     ax.plot(dt["dt_set"], dt["error"].clip(lower=1e-6), "s-", color=REF, label="error against the truth [-]")
@@ -271,13 +268,7 @@ def stability(res, out):
     if len(big):
         ax.axvspan(big["dt_set"].min(), dt["dt_set"].max() * 1.2, color=FAIL, alpha=0.6,
                    label="penetration > 1e-4 m (2 % of a radius)")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("reference time step dt [s]")
-    ax.set_ylabel("penetration [m] / error [-]")
-    ax.set_title(f"time step, oedometer32_pressure over {1e3 * dt['duration'].iloc[0]:.3g} ms")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
+    _frame(ax, "reference time step dt [s]", "penetration [m] / error [-]", f"time step, oedometer32_pressure over {1e3 * dt['duration'].iloc[0]:.3g} ms", log="xy")
     fig.tight_layout()
     paths.append(_save(fig, out / "stability_cap_dt.png"))
     return paths
@@ -340,13 +331,7 @@ def scaling(res, out):
             x = np.array([g["grains"].min(), g["grains"].max()])
             ax.plot(x, f["prefactor"] * x ** f["slope"], ":", color=c, lw=1)
     x = np.array([d["grains"].min(), d["grains"].max()], float)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("grains p [-]")
-    ax.set_ylabel("wall time per step [s]")
-    ax.set_title("cost per step (dotted: fitted power laws)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
+    _frame(ax, "grains p [-]", "wall time per step [s]", "cost per step (dotted: fitted power laws)", log="xy")
     ax = axes[1]
     ax.plot(d["grains"], d["kernel_ns_per_contact_sweep"], "o-", color=REF, label="1 local iteration (kernel)")
     ax.plot(d["grains"], d["converged_ns_per_contact_sweep"], "s-", color="#5aa0d8", label="3 local iterations, to convergence")
@@ -362,13 +347,7 @@ def scaling(res, out):
     if "yade_peak_rss_mb" in d:
         g = d[["grains", "yade_peak_rss_mb"]].dropna()
         ax.plot(g["grains"], g["yade_peak_rss_mb"], "D-", color="#d1495b", label="YADE (Python + YADE process)")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("grains p [-]")
-    ax.set_ylabel("peak resident memory (VmHWM) [MB]")
-    ax.set_title("peak memory")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
+    _frame(ax, "grains p [-]", "peak resident memory (VmHWM) [MB]", "peak memory", log="xy")
     failed = d[d.get("yade_status", pd.Series(dtype=str)).fillna("ok").astype(str).str.startswith(("exit", "failed"))] \
         if "yade_status" in d else d.iloc[0:0]
     for ax in axes[:1]:
