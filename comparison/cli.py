@@ -123,13 +123,13 @@ def parser():
     p.add_argument("--case", action="append", help="only this stored-curve case (repeatable)")
     p.add_argument("--reason", default="", help="why the curves change (goes into the header)")
     p.set_defaults(func=cmd_regold)
+    from .bench import PARTS as BENCH_PARTS
     p = sub.add_parser("bench", help="speed against accuracy, stability, scaling, Siconos peer "
                        "into bench/ (README \"Benchmarks\")")
     p.add_argument("--mode", choices=["quick", "full"], default="full",
                    help="quick: the reduced version (under 5 minutes); full: everything")
     p.add_argument("--only", action="append", metavar="PART",
-                   choices=["truth", "work_precision", "stability", "jam", "scaling", "siconos",
-                            "page"],
+                   choices=[*BENCH_PARTS, "page"],
                    help="run only this part (repeatable; the truth is run when a part needs "
                         "it; the page is rebuilt from the parts already in bench/parts/); "
                         "`--only page` only rebuilds the charts, summary.json and index.html")

@@ -2,7 +2,7 @@
 stability where methods fail, scaling and a Siconos peer, into bench/.
 
 Parts (in order; a part that needs the truth runs it first):
-truth, work_precision, stability, jam, scaling, siconos; then the charts (PNG + the CSV
+targets (the issues' speed targets on the default study), truth, work_precision, stability, jam, scaling, siconos; then the charts (PNG + the CSV
 behind each), bench/index.html, bench/summary.json and bench/machine.json.
 README "Benchmarks" says how to run and read them.
 """
@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-PARTS = ("truth", "work_precision", "stability", "jam", "scaling", "siconos")
+PARTS = ("targets", "truth", "work_precision", "stability", "jam", "scaling", "siconos")
 NEEDS_TRUTH = ("work_precision", "stability")
 
 
@@ -63,8 +63,8 @@ def rebuild_page(out, mode=None):
 
 
 def main(mode="full", only=None, out=None):
-    from . import (charts, jam, page, scaling, siconos_peer, stability, summary, truth,
-                   work_precision)
+    from . import (charts, jam, page, scaling, siconos_peer, stability, summary, targets,
+                   truth, work_precision)
     from .config import BENCH, plan as make_plan
     from .context import Context
     from .machine import Recorder, loadavg
@@ -93,7 +93,7 @@ def main(mode="full", only=None, out=None):
     ctx = Context(plan, out, Runner(plan.repeats, plan.timeout), rec)
     ctx.runner.log = ctx.log
     ctx.results = load_parts(out) if only else {}
-    mods = {"truth": truth, "work_precision": work_precision, "stability": stability,
+    mods = {"targets": targets, "truth": truth, "work_precision": work_precision, "stability": stability,
             "jam": jam, "scaling": scaling, "siconos": siconos_peer}
     t0 = time.perf_counter()
     for name in PARTS:

@@ -44,6 +44,7 @@ SCENES = {
 class Plan:
     mode: str
     repeats: int = 3
+    targets_repeats: int = 3         # whole default-study runs per engine (targets.py)
     # truth: dt levels x tolerances (the truth is the last level at truth_tol)
     truth_tols: tuple = (1e-4, 1e-5)
     truth_tol: float = 1e-5
@@ -106,6 +107,7 @@ def plan(mode):
     if mode == "quick":
         return Plan(
             mode="quick",
+            targets_repeats=1,
             truth_tols=(1e-5,),
             ref_dt=(1e-5, 2.5e-6, 6.25e-7),
             ref_tol=(1e-4,),

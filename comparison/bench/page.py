@@ -39,8 +39,10 @@ def _table(head, rows, left=(0,)):
     out = ["<table><tr>" + "".join(f"<th class='{'l' if k in left else ''}'>{html.escape(h)}</th>"
                                    for k, h in enumerate(head)) + "</tr>"]
     for r in rows:
-        out.append("<tr>" + "".join(f"<td class='{'l' if k in left else ''}'>{c}</td>"
-                                    for k, c in enumerate(r)) + "</tr>")
+        # a cell is its HTML, or (class, HTML) for a marked cell (good / bad)
+        out.append("<tr>" + "".join(
+            f"<td class='{c[0]}'>{c[1]}</td>" if isinstance(c, tuple)
+            else f"<td class='{'l' if k in left else ''}'>{c}</td>" for k, c in enumerate(r)) + "</tr>")
     return "\n".join(out) + "</table>"
 
 
@@ -60,10 +62,50 @@ def _figs(figs, key):
     return f if isinstance(f, list) else ([f] if f else [])
 
 
+def _verdict(met):
+    if met is None:
+        return ("bad", "no result")
+    return ("good", "met") if met else ("bad", "missed")
+
+
+def _targets(tg):
+    h = ["<h2>The issues' speed targets (default oedometer32, whole run)</h2>",
+         "<p>Each engine runs <code>scenes/oedometer32.toml</code> as <code>make run</code> does; "
+         "median of the repeated runs (the engine's own <code>wall_seconds</code>).</p>"]
+    rows = []
+    for r in tg["rows"]:
+        share = r["unit"] == ""
+        m = _pct(r["measured"]) if share else _v(r["measured"], "{:.3g}", " s")
+        lim = _pct(r["limit"]) if share else _v(r["limit"], "{:.3g}", " s")
+        rows.append([html.escape(f"{r['engine']} {r['quantity']}"), f"&lt; {lim}", m,
+                     html.escape(r["status"]), _v(r["runs"]), html.escape(r["issue"]),
+                     _verdict(r["met"])])
+    h.append(_table(["target", "limit", "measured (median)", "status", "runs", "issue", "verdict"],
+                    rows))
+    if tg.get("reference_solves"):
+        h.append("<p>Where the reference's time goes: Gauss–Seidel work by how each step's "
+                 "solve ended (a jammed rigid packing under the imposed piston velocity has no "
+                 "solution: the jam detector stops it; the cap stops slow solves).</p>")
+        rows = [[html.escape(r["ending"]), _v(r["steps"], "{:.0f}"), _v(r["sweeps_per_step"], "{:.0f}"),
+                 _v(r["contact_sweeps"], "{:.3g}"), _pct(r["contact_sweep_share"]),
+                 _v(r["solve_s"], "{:.3g}", " s"), _pct(r["solve_share"])]
+                for r in tg["reference_solves"]]
+        h.append(_table(["solve ended", "steps", "sweeps/step", "contact sweeps", "share",
+                         "solve time", "share"], rows))
+    y = tg.get("yade") or {}
+    if y:
+        h.append(f"<p>YADE: {_v(y.get('steps'), '{:.0f}')} steps, "
+                 f"{_v(y.get('breakage_checks'), '{:.0f}')} breakage "
+                 f"checks, hook {_v(y.get('hook_cpu_s'), '{:.3g}', ' s')} of "
+                 f"{_v(y.get('loop_cpu_s'), '{:.3g}', ' s')} loop CPU (last run).</p>")
+    h.append(f"<p class='note'>Data: {_csv('targets')}, {_csv('targets_reference_solves')}.</p>")
+    return h
+
+
 def write(path, results, summ, machine, figs):
     h = [f"<!doctype html><html><head><meta charset='utf-8'><title>Benchmarks</title>"
          f"<style>{CSS}</style></head><body>"]
-    h.append("<h1>Benchmarks: speed against accuracy, stability, scaling, Siconos peer</h1>")
+    h.append("<h1>Benchmarks: the speed targets, speed against accuracy, stability, scaling, Siconos peer</h1>")
     v = machine.get("versions", {})
     h.append(f"<p class='note'>Mode <b>{html.escape(str(summ.get('mode')))}</b>, "
              f"{html.escape(str(machine.get('date')))}, host {html.escape(str(machine.get('host')))}: "
@@ -77,6 +119,10 @@ def write(path, results, summ, machine, figs):
                          if x and not k.startswith("deb:"))
              + ". Everything below is in <code>machine.json</code>, <code>summary.json</code> "
                "and the CSVs named under each chart.</p>")
+
+    tg = results.get("targets")
+    if tg:
+        h.extend(_targets(tg))
 
     t = results.get("truth")
     if t:

@@ -13,6 +13,10 @@ def build(results, machine, mode):
          "versions": {k: v for k, v in machine.get("versions", {}).items()
                       if k in ("reference", "yade", "siconos", "python", "numpy")},
          "part_wall_seconds": {k: v.get("wall_seconds") for k, v in results.items()}}
+    tg = results.get("targets")
+    if tg:
+        s["targets"] = {"verdicts": tg["rows"], "reference_solves": tg["reference_solves"],
+                        "yade": tg["yade"]}
     t = results.get("truth")
     if t:
         s["truth"] = {k: _pick(v, ("dt", "tolerance", "duration", "t_break_s", "d_break_m",

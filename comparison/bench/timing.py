@@ -30,6 +30,7 @@ class Attempt:
     maxrss_kb: int
     history_sha: str
     stderr: str = ""
+    meta: dict = field(default_factory=dict)    # this attempt's run.json
 
 
 @dataclass
@@ -171,7 +172,7 @@ class Runner:
             meta = json.loads((pt.out / "run.json").read_text())
         pt.meta = meta
         pt.attempts.append(Attempt(rc, float(meta.get("wall_seconds", float("nan"))), wall,
-                                   rss, _sha(pt.out / "history.csv"), err[-2000:]))
+                                   rss, _sha(pt.out / "history.csv"), err[-2000:], meta))
         if rc not in (0, 3):
             self.log(f"    {pt.engine} {' '.join(pt.sets)}: exit {rc}: {err.strip()[-300:]}")
 

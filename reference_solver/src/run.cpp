@@ -112,6 +112,10 @@ int run_command(const RunOptions& o) {
   long next_row = 0, next_snap = 0, not_converged = 0, unstable = 0, total_iterations = 0;
   long tunnelled = 0, breakages = 0;
   double contact_sweeps = 0, solve_seconds = 0;
+  // Where the solve's work goes, by how a step's Gauss-Seidel ended: converged, stopped
+  // by the jam detector, or at the iteration cap (steps, sweeps, contact-sweeps, seconds).
+  struct Ending { long steps = 0, sweeps = 0; double contact_sweeps = 0, seconds = 0; };
+  Ending endings[3];
   double max_pen = 0, worst_tunnel = 0, first_nc = -1, first_break = -1;
   std::string status = "ok", message;
   long steps_done = 0;
@@ -135,6 +139,11 @@ int run_command(const RunOptions& o) {
       total_iterations += sr.iterations;
       contact_sweeps += static_cast<double>(sr.iterations) * sim.stepper().contacts().size();
       solve_seconds += rec.info.t_solve;
+      Ending& e = endings[sr.converged ? 0 : (sr.jammed ? 1 : 2)];
+      ++e.steps;
+      e.sweeps += sr.iterations;
+      e.contact_sweeps += static_cast<double>(sr.iterations) * sim.stepper().contacts().size();
+      e.seconds += rec.info.t_solve;
       max_pen = std::max(max_pen, rec.info.penetration);
       tunnelled += rec.info.detect.new_overlaps;
       worst_tunnel = std::max(worst_tunnel, rec.info.detect.worst_new_overlap);
@@ -220,6 +229,16 @@ int run_command(const RunOptions& o) {
     st["mean_iterations_per_step"] =
         steps_done ? static_cast<double>(total_iterations) / static_cast<double>(steps_done) : 0.0;
     st["contact_sweeps"] = contact_sweeps;
+    Json by = Json::object();
+    const char* names[3] = {"converged", "jam_detected", "iteration_cap"};
+    for (int k = 0; k < 3; ++k) {
+      Json e = Json::object();
+      e["steps"] = endings[k].steps;
+      e["sweeps"] = endings[k].sweeps;
+      e["contact_sweeps"] = endings[k].contact_sweeps;
+      by[names[k]] = e;
+    }
+    st["solves"] = by;
     st["grains"] = static_cast<long>(sim.world().n());
     st["mass"] = sim.world().mass();
     meta["stats"] = st;
@@ -228,6 +247,9 @@ int run_command(const RunOptions& o) {
     Json tm = Json::object();
     tm["solve_seconds"] = solve_seconds;
     tm["gs_ns_per_contact_sweep"] = contact_sweeps > 0 ? 1e9 * solve_seconds / contact_sweeps : 0.0;
+    Json bys = Json::object();
+    for (int k = 0; k < 3; ++k) bys[names[k]] = endings[k].seconds;
+    tm["solve_seconds_by_ending"] = bys;
     meta["timing"] = tm;
     out.finish(meta);
   } catch (const std::exception& e) {

@@ -72,6 +72,15 @@ TEST(Jam, RunReportsNotConvergedAndExit3) {
   std::string meta = slurp(d + "/out/run.json");
   EXPECT_NE(meta.find("\"status\": \"not_converged\""), std::string::npos);
   EXPECT_NE(meta.find("\"not_converged\": 50"), std::string::npos);  // all 50 steps
+  // stats.solves: every step ended by the jam detector (60 sweeps: three windows of 20).
+  auto field = [&](const std::string& ending, const std::string& key) {
+    size_t at = meta.find("\"" + key + "\": ", meta.find("\"" + ending + "\": {"));
+    return at == std::string::npos ? -1.0 : std::stod(meta.substr(at + key.size() + 4));
+  };
+  EXPECT_EQ(field("jam_detected", "steps"), 50);
+  EXPECT_EQ(field("jam_detected", "sweeps"), 50 * 60);
+  EXPECT_EQ(field("converged", "steps"), 0);
+  EXPECT_EQ(field("iteration_cap", "steps"), 0);
   std::string hist = slurp(d + "/out/history.csv");
   EXPECT_EQ(hist.find(",1,0.0"), std::string::npos);  // no row claims converged = 1...
   // ... and every row's converged column is 0.
