@@ -214,6 +214,18 @@ def test_too_large_dt_safety_is_unstable_exit_3(runs):
     assert len(r.history) < 21
 
 
+def test_slow_blow_up_of_the_compressed_packing_is_unstable_exit_3(runs):
+    """dt_safety 0.8 is stable for one contact but not for the jammed, fragmented packing:
+    its stiffest modes grow slowly under an energy bound that the piston's work keeps
+    high; the velocity correlation between consecutive steps catches them."""
+    p, out = runs("slow_blow_up", oedometer(), "engine.yade.dt_safety=0.8", "snapshot_times=[]")
+    assert p.returncode == 3, p.stderr[-2000:]
+    r = read_run(out)
+    assert r.status == "unstable" and "step-scale oscillation" in r.meta["message"]
+    assert 0.005 < r.meta["simulated_time"] < 0.04      # late, and before the end
+    assert r.meta["parameters"]["min_velocity_correlation"] < 0.5
+
+
 # ---------------------------------------------------------------- determinism
 def test_two_oedometer_runs_give_identical_history(runs):
     sets = ("duration=0.006", "snapshot_times=[0.0005, 0.006]", touching_piston())
@@ -224,6 +236,8 @@ def test_two_oedometer_runs_give_identical_history(runs):
     assert (o1 / "breakage.csv").read_bytes() == (o2 / "breakage.csv").read_bytes()
     r = read_run(o1)
     assert r.history.contacts.max() > 0 and r.history.piston_force.max() > 0   # it was loaded
+    # a stable run's motion is resolved: consecutive steps' velocities correlate (R ~ 1)
+    assert r.meta["parameters"]["min_velocity_correlation"] > 0.9
 
 
 def test_pyrunner_hook_gives_the_same_run(runs):

@@ -171,6 +171,7 @@ class Run:
                 "breakage_checks": brk.checks, "checks_decided_globally": brk.skipped,
                 "exact_checks": brk.exact_checks,
                 "max_kinetic_energy": mon.ke_max, "energy_bound_factor": FACTOR,
+                "min_velocity_correlation": mon.r_min,
             })
             writer.finish(status, dt=dt0, steps=steps, simulated_time=O.time,
                           failed_steps={"unstable": int(status == "unstable")},

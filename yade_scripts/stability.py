@@ -17,6 +17,25 @@ a floor of 1e-12 J), or is not finite. FACTOR = 2 leaves room for the leapfrog's
 error at a stable step, which is bounded and far smaller, while a blow-up grows
 geometrically and crosses it within a few tens of steps.
 
+The bound misses a slow blow-up once the piston's work is large (a compressed, jammed
+packing stores it elastically): a few stiff modes of the packing (a small fragment held by
+several neighbours) exceed the stable step while the one-contact dt_c does not see the
+coordination. Their signature is in the velocities. For the leapfrog, a mode of pulsation
+w turns by theta per step with 2 sin(theta/2) = w dt, so the correlation of its velocity
+between two consecutive steps is cos(theta): ~1 for resolved motion, -1 at the stability
+limit w dt = 2, and beyond it the amplification factor is real and negative: the velocity
+reverses every step and grows. Every OSC_EVERY steps the monitor takes the grains'
+velocities on two consecutive steps and forms the kinetic-energy weighted mean of
+cos(theta),
+
+    R = sum(m v1.v0 + I w1 w0) / sum(m |v0|^2 + I w0^2).
+
+R < OSC_MIN (motion with under 6 steps per period carries most of the kinetic energy) on
+two samples running is reported as unstable. Measured on oedometer32 (viscoelastic):
+R >= 0.978 all run long at dt_safety 0.4 and 0.5; at 0.6, 0.7, 0.8 it drops below 0.5
+from 29, 26, 15 ms and reaches -0.9 while the kinetic energy grows 10^2-10^3 x above the
+stable run's, the energy bound never tripping.
+
 Grains whose centre leaves the box (or passes the piston) have overlapped a wall by more
 than their radius: the contact model has lost them, which is also reported as unstable.
 """
@@ -26,6 +45,8 @@ import numpy as np
 
 FACTOR = 2.0
 FLOOR = 1e-12          # J
+OSC_EVERY = 500        # steps between velocity-correlation samples (two consecutive steps)
+OSC_MIN = 0.5          # R below this on two samples running: step-scale oscillation
 
 
 class Monitor:
@@ -52,9 +73,44 @@ class Monitor:
         self.v = model.scene["piston.velocity"] if model.piston == "velocity" else 0.0
         self.y_prev = self._bodies[self.pid].state.pos[1] if model.piston == "pressure" else 0.0
         self.ke_max = self.ke0
+        self.steps = 0
+        self.v0 = None                  # {yade id: (vx, vy, w)} at the sample's first step
+        self.r_last = self.r_min = None  # the velocity correlation R (None: not sampled)
+        self.low = 0                     # samples running with R < OSC_MIN
+
+    def _velocities(self):
+        b = self._bodies
+        out = {}
+        for i in self.model.grains.live():
+            y = self.model.grains.yid[i]
+            st = b[y].state
+            out[y] = (st.vel[0], st.vel[1], st.angVel[2], st.mass, st.inertia[2])
+        return out
+
+    def _sample(self):
+        """Two consecutive steps every OSC_EVERY: R over the grains present in both."""
+        k = self.steps % OSC_EVERY
+        if k == 0:
+            self.v0 = self._velocities()
+        elif k == 1 and self.v0 is not None:
+            num = den = 0.0
+            for y, (vx, vy, w, m, inertia) in self._velocities().items():
+                o = self.v0.get(y)
+                if o is not None:
+                    num += m * (vx * o[0] + vy * o[1]) + inertia * w * o[2]
+                    den += m * (o[0] * o[0] + o[1] * o[1]) + inertia * o[2] * o[2]
+            self.v0 = None
+            if den > 0 and math.isfinite(num / den):
+                r = num / den
+                self.r_last = r
+                self.r_min = r if self.r_min is None else min(self.r_min, r)
+                self.low = self.low + 1 if r < OSC_MIN else 0
 
     def after_step(self, dt, drive_force):
-        """Accumulates the piston's work over the step just done."""
+        """Accumulates the piston's work over the step just done; samples R."""
+        self.steps += 1
+        if self.steps % OSC_EVERY < 2:
+            self._sample()
         if self.model.piston == "velocity":
             self.work += self._f(self.pid)[1] * self.v * dt
         elif self.model.piston == "pressure":
@@ -79,6 +135,12 @@ class Monitor:
             return (f"blow-up: kinetic energy {ke:.6g} J exceeds {FACTOR:g} x the energy put in "
                     f"({lim / FACTOR:.6g} J: initial kinetic + piston work + gravity and "
                     f"breakage bounds); the time step is above the critical one")
+        if self.low >= 2:
+            return (f"step-scale oscillation: the grains' velocities reverse from one step to "
+                    f"the next (kinetic-energy weighted correlation R = {self.r_last:.3g} < "
+                    f"{OSC_MIN:g} on two samples {OSC_EVERY} steps apart; kinetic energy "
+                    f"{ke:.6g} J): the time step is above the stable one of the packing's "
+                    f"stiffest modes (its coordination); lower dt_safety")
         return None
 
 

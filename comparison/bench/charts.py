@@ -181,11 +181,14 @@ def stability(res, out):
     y = _df(res["yade"]["rows"])
     thr = res["yade"]["thresholds"]
     if not y.empty:
-        keys = [k for k in ("velocity", "pressure") if k in set(y["scene"])]
+        # one panel per scene window: (scene, duration), the whole-study scan last
+        keys = sorted(set(zip(y["scene"], y["duration"])),
+                      key=lambda k: (k[1] > 0.02, k[0] != "velocity"))
         fig, axes = plt.subplots(1, len(keys), figsize=(6.5 * len(keys), 5), squeeze=False)
-        for ax, key in zip(axes[0], keys):
-            d = y[y["scene"] == key]
-            firsts = [t["first_unstable"] for t in thr if t["scene"] == key and t["first_unstable"]]
+        for ax, (key, dur) in zip(axes[0], keys):
+            d = y[(y["scene"] == key) & (y["duration"] == dur)]
+            thr_k = [t for t in thr if t["scene"] == key and t["duration_s"] == dur]
+            firsts = [t["first_unstable"] for t in thr_k if t["first_unstable"]]
             if firsts:
                 ax.axvspan(min(firsts), d["dt_safety"].max() * 1.1, color=FAIL, alpha=0.35,
                            label=f"some law blown up (from dt_safety {min(firsts):g})")
@@ -204,7 +207,7 @@ def stability(res, out):
                 bu = g[g["blown_up"].astype(bool)]
                 ax.plot(bu["dt_safety"], np.full(len(bu), 30.0 / 1.6 ** k), "x", color=col, ms=10,
                         mew=2, label=f"{law}: blown up (engine's detector)")
-                t1 = next((t["first_unstable"] for t in thr if t["scene"] == key and t["law"] == law), None)
+                t1 = next((t["first_unstable"] for t in thr_k if t["law"] == law), None)
                 if t1:
                     ax.axvline(t1, color=col, ls="--", lw=1)
             ax.set_xscale("log")
@@ -213,7 +216,7 @@ def stability(res, out):
             ax.set_xlabel("dt_safety = dt / critical step of the stiffest one-contact oscillator [-]")
             ax.set_ylabel("error against the truth [-]")
             ax.set_title(f"YADE stability, {'oedometer32_pressure' if key == 'pressure' else 'oedometer32'}"
-                         f" ({1e3 * d['duration'].iloc[0]:.3g} ms); dashed: first blow-up per law")
+                         f" ({1e3 * dur:.3g} ms); dashed: first blow-up per law")
             ax.legend(fontsize=7, loc="best")
             ax.grid(alpha=0.3, which="both")
         fig.tight_layout()

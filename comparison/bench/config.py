@@ -57,6 +57,8 @@ class Plan:
     yade_dt_safety: tuple = ()
     # stability
     stab_dt_safety: tuple = ()
+    stab_whole_dt_safety: tuple = ()   # default law, the whole oedometer32 study
+    stab_whole_duration: float = 0.04
     stab_laws: tuple = ()
     stab_velocity_duration: float = 0.005
     stab_gamma: tuple = ()
@@ -91,6 +93,7 @@ def plan(mode):
             yade_young=(1e9, 1e10, 1e11, 1e12, 1e13),
             yade_dt_safety=(0.2, 0.4, 0.8),
             stab_dt_safety=(0.1, 0.2, 0.4, 0.7, 1.0, 1.2, 1.4, 1.6, 2.0, 2.5, 3.0),
+            stab_whole_dt_safety=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0),
             stab_laws=("viscoelastic", "cundall-strack", "mindlin"),
             stab_gamma=(0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65, 0.7, 0.8, 1.0, 1.2, 1.5),
             stab_caps=(10, 30, 100, 300, 1000, 3000, 10000),
@@ -116,6 +119,7 @@ def plan(mode):
             yade_young=(1e10, 1e12),
             yade_dt_safety=(0.4,),
             stab_dt_safety=(0.2, 0.4, 1.0, 1.4, 2.0, 3.0),
+            stab_whole_dt_safety=(0.4, 0.6),
             stab_laws=("viscoelastic",),
             stab_velocity_duration=0.002,
             stab_gamma=(0.3, 0.5, 0.6, 0.7, 1.0, 1.5),

@@ -2,9 +2,12 @@
 
 - YADE: dt_safety from 0.1 to 3 of the critical step (yade_scripts' dt_c), per stock law,
   on oedometer32 over `plan.stab_velocity_duration` (the jam after the piston touches
-  is where energy grows first) and on the pressure twin's window: stable or blown up as
-  the engine's detector says (run.json status `unstable` and its message: energy bound,
-  NaN/Inf, a grain out of the box), and the error against the truth where stable.
+  is where energy grows first) and on the pressure twin's window, and for the default law
+  over the whole study (`plan.stab_whole_duration`: the compressed, fragmented packing's
+  stiffest modes go unstable at a lower dt_safety, late): stable or blown up as the
+  engine's detector says (run.json status `unstable` and its message: energy bound,
+  velocity correlation, NaN/Inf, a grain out of the box), and the error against the
+  truth where stable.
 - Reference, gamma (x 1/W_nn) from 0.1 to 1.5: on the pressure twin's window at the
   finest work-precision dt (not-converged steps, sweeps per step, error), and on a local
   problem dumped from it (`dem2d local-solve --gamma`, 1 and 3 local iterations): the
@@ -36,16 +39,20 @@ def _err(ctx, key, p):
 def yade_dt_safety(ctx):
     rows = []
     p = ctx.plan
-    cases = [("velocity", law, p.stab_velocity_duration) for law in p.stab_laws] + \
-            [("pressure", p.stab_laws[0], SCENES["pressure"].duration)]
-    for key, law, dur in cases:
+    cases = [("velocity", law, p.stab_velocity_duration, p.stab_dt_safety) for law in p.stab_laws] + \
+            [("pressure", p.stab_laws[0], SCENES["pressure"].duration, p.stab_dt_safety)]
+    if p.stab_whole_dt_safety:
+        # the whole study: a slow blow-up of the compressed packing's stiffest modes shows
+        # only late (yade_scripts/stability.py, the velocity correlation)
+        cases.append(("velocity", p.stab_laws[0], p.stab_whole_duration, p.stab_whole_dt_safety))
+    for key, law, dur, grid in cases:
         w = SCENES[key]
         base = ctx.runs_dir("stability", "yade", key)
         pts = []
-        for s in p.stab_dt_safety:
+        for s in grid:
             sets = [f"duration={dur!r}", "snapshot_times=[]", f"output_interval={OUTPUT_INTERVAL!r}",
                     f"engine.yade.law={law}", f"engine.yade.dt_safety={s!r}"]
-            pts.append(Point("yade", w.path, sets, base / slug({"law": law, "s": s}),
+            pts.append(Point("yade", w.path, sets, base / slug({"law": law, "s": s, "T": dur}),
                              {"scene": key, "law": law, "dt_safety": s, "duration": dur}))
         pts = ctx.runner.run(pts, repeats=1, label=f"stability yade {key} {law}")
         for pt in pts:
@@ -56,8 +63,9 @@ def yade_dt_safety(ctx):
                     r[k] = math.nan
             rows.append(r)
     thresholds = []
-    for key, law, dur in cases:
-        rs = sorted([r for r in rows if r["scene"] == key and r["law"] == law],
+    for key, law, dur, _ in cases:
+        rs = sorted([r for r in rows if r["scene"] == key and r["law"] == law
+                     and r["duration"] == dur],
                     key=lambda r: r["dt_safety"])
         bad = [r["dt_safety"] for r in rs if r["blown_up"]]
         first_bad = min(bad) if bad else None
