@@ -224,6 +224,17 @@ def test_slow_blow_up_of_the_compressed_packing_is_unstable_exit_3(runs):
     assert r.status == "unstable" and "step-scale oscillation" in r.meta["message"]
     assert 0.005 < r.meta["simulated_time"] < 0.04      # late, and before the end
     assert r.meta["parameters"]["min_velocity_correlation"] < 0.5
+    assert r.meta["parameters"]["velocity_correlation_test"] is True
+
+
+def test_undamped_law_rings_without_being_called_unstable(runs):
+    """cundall-strack has no dashpot: a stable column keeps its fast contact modes ringing
+    (R well below the threshold), so the correlation test is off for it (energy bound only)."""
+    p, out = runs("column_cundall", COLUMN, "engine.yade.law=cundall-strack")
+    assert p.returncode == 0, p.stderr[-2000:]
+    par = read_run(out).meta["parameters"]
+    assert par["velocity_correlation_test"] is False
+    assert par["min_velocity_correlation"] < 0.5
 
 
 # ---------------------------------------------------------------- determinism

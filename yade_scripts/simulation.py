@@ -172,6 +172,7 @@ class Run:
                 "exact_checks": brk.exact_checks,
                 "max_kinetic_energy": mon.ke_max, "energy_bound_factor": FACTOR,
                 "min_velocity_correlation": mon.r_min,
+                "velocity_correlation_test": mon.osc_test,
             })
             writer.finish(status, dt=dt0, steps=steps, simulated_time=O.time,
                           failed_steps={"unstable": int(status == "unstable")},

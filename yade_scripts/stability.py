@@ -31,7 +31,11 @@ cos(theta),
     R = sum(m v1.v0 + I w1 w0) / sum(m |v0|^2 + I w0^2).
 
 R < OSC_MIN (motion with under 6 steps per period carries most of the kinetic energy) on
-two samples running is reported as unstable. Measured on oedometer32 (viscoelastic):
+two samples running is reported as unstable. The test needs a damped law: a dashpot
+(viscoelastic, or mindlin with en < 1) kills the fast contact modes of a stable run within
+a few periods, so that R stays near 1; an undamped law (cundall-strack, or en = 1) keeps
+them ringing in a stable run (a cundall-strack column at rest: R = -0.05), and for it only
+the energy bound applies. Measured on oedometer32 (viscoelastic):
 R >= 0.978 all run long at dt_safety 0.4 and 0.5; at 0.6, 0.7, 0.8 it drops below 0.5
 from 29, 26, 15 ms and reaches -0.9 while the kinetic energy grows 10^2-10^3 x above the
 stable run's, the energy bound never tripping.
@@ -77,6 +81,8 @@ class Monitor:
         self.v0 = None                  # {yade id: (vx, vy, w)} at the sample's first step
         self.r_last = self.r_min = None  # the velocity correlation R (None: not sampled)
         self.low = 0                     # samples running with R < OSC_MIN
+        law = model.law
+        self.osc_test = law.name != "cundall-strack" and law.en < 1.0
 
     def _velocities(self):
         b = self._bodies
@@ -135,7 +141,7 @@ class Monitor:
             return (f"blow-up: kinetic energy {ke:.6g} J exceeds {FACTOR:g} x the energy put in "
                     f"({lim / FACTOR:.6g} J: initial kinetic + piston work + gravity and "
                     f"breakage bounds); the time step is above the critical one")
-        if self.low >= 2:
+        if self.osc_test and self.low >= 2:
             return (f"step-scale oscillation: the grains' velocities reverse from one step to "
                     f"the next (kinetic-energy weighted correlation R = {self.r_last:.3g} < "
                     f"{OSC_MIN:g} on two samples {OSC_EVERY} steps apart; kinetic energy "
