@@ -170,6 +170,7 @@ class Run:
                 "hook_share": self.hook_seconds / cpu if cpu > 0 else 0.0,
                 "breakage_checks": brk.checks, "checks_decided_globally": brk.skipped,
                 "exact_checks": brk.exact_checks,
+                "lw_source": brk.lw_source(),
                 "max_kinetic_energy": mon.ke_max, "energy_bound_factor": FACTOR,
                 "min_velocity_correlation": mon.r_min,
                 "velocity_correlation_test": mon.osc_test,
