@@ -15,7 +15,8 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 REF = "#1f4e9c"
-FAMILY = {"reference": (REF, "o"), "yade viscoelastic": ("#d1495b", "s"),
+FAMILY = {"reference": (REF, "o"), "reference anderson=0": ("#8ecae6", "o"),
+          "yade viscoelastic": ("#d1495b", "s"),
           "yade cundall-strack": ("#e9a23b", "^"), "yade mindlin": ("#6a4c93", "D")}
 FAIL = "#f2c4c4"
 GREY = "#dddddd"
@@ -292,12 +293,17 @@ def jam(res, out):
               f"(t = {1e3 * step * 1e-5:.2f} ms): {case}"
         axes[0].plot(g["cap"], g["piston_force_N"].clip(lower=1e-3), st, color=col, label=lab)
         axes[1].plot(g["cap"], (-g["piston_un_min_mps"]).clip(lower=1e-12), st, color=col, label=lab)
+        for e in res.get("exact", []):
+            if (e["scene"], e["step"]) == (scene, step) and e.get("solution"):
+                axes[0].axhline(max(e["piston_force_N"], 1e-3), color=col, ls=":", lw=1.2,
+                                label=f"step {step}: exact solution (Siconos Lemke), "
+                                      f"residual {e['residual']:.1g}")
     s = res["summary"]
     axes[0].set_xscale("log")
     axes[0].set_yscale("log")
     axes[0].set_xlabel("Gauss-Seidel sweeps allowed (iteration cap) [-]")
     axes[0].set_ylabel("piston force = piston normal impulse / dt [N]")
-    axes[0].set_title("the jam: the force grows with the cap (no solution)")
+    axes[0].set_title("the jam: Gauss-Seidel's force grows with the cap, toward the exact one (dotted)")
     axes[0].legend(fontsize=7)
     axes[0].grid(alpha=0.3, which="both")
     axes[1].axhspan(1e-3 * 0.5, 10, color=FAIL, alpha=0.6, label="piston still penetrating (> 0.1 % of 0.5 m/s)")

@@ -52,6 +52,7 @@ class Plan:
     ref_dt: tuple = ()
     ref_tol: tuple = ()
     ref_gamma: tuple = ()
+    ref_anderson: tuple = (3, 0)     # Anderson memory: the schema's default, plain Gauss-Seidel
     yade_laws: tuple = ()
     yade_young: tuple = ()
     yade_dt_safety: tuple = ()

@@ -7,8 +7,8 @@ displacement axis d = y0 - piston_y of comparison/align.py:
   truth's, on the common uniform grid of comparison/align.common_grid that ends at the
   truth's last history row before its first breakage, and before its first jammed row
   (a row with converged = 0 while the piston carries force, under a velocity-driven
-  piston: the rigid problem has no solution there, the force is whatever the iteration
-  cap makes it). The run is measured on the truth's window, so a run that breaks early
+  piston: Gauss-Seidel stalled there, far from the rigid answer, so the force is
+  whatever the iteration cap makes it). The run is measured on the truth's window, so a run that breaks early
   is charged for its post-break curve. Undefined when the truth's piston stress is zero
   over the window (oedometer32: the rigid packing jams and breaks on the step the piston
   touches it, so its pre-jam window carries no piston force).

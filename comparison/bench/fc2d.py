@@ -216,3 +216,20 @@ def residual(prob, r):
     num = np.sqrt(np.sum((rn - pn) ** 2 + (rt - pt) ** 2))
     den = max(np.linalg.norm(prob.q), np.linalg.norm(r), np.linalg.norm(u))
     return float(num / den) if den > 0 else 0.0
+
+
+def dem2d_residual(prob, r):
+    """dem2d's acceptance residual (gauss_seidel.hpp contact_residual) on a file problem:
+    max(||r - P_K(r - u^)||, ||min(u_n, 0)||) / max(||q||, ||W r||, ||u||): ||W r|| in
+    place of ||r|| (a huge self-stress cannot make a violated constraint look small) and
+    the contacts still closing. q here includes the gap shift (dem2d's scale leaves it out,
+    so this scale can only be larger)."""
+    r = np.asarray(r, float)
+    wr = prob.W @ r
+    u = wr + prob.q
+    rn, rt, un, ut = r[0::2], r[1::2], u[0::2], u[1::2]
+    pn, pt = project_cone(rn - (un + prob.mu * np.abs(ut)), rt - ut, prob.mu)
+    num = max(np.sqrt(np.sum((rn - pn) ** 2 + (rt - pt) ** 2)),
+              np.sqrt(np.sum(np.minimum(un, 0.0) ** 2)))
+    den = max(np.linalg.norm(prob.q), np.linalg.norm(wr), np.linalg.norm(u))
+    return float(num / den) if den > 0 else 0.0

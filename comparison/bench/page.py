@@ -84,8 +84,10 @@ def _targets(tg):
                     rows))
     if tg.get("reference_solves"):
         h.append("<p>Where the reference's time goes: Gauss–Seidel work by how each step's "
-                 "solve ended (a jammed rigid packing under the imposed piston velocity has no "
-                 "solution: the jam detector stops it; the cap stops slow solves).</p>")
+                 "solve ended (the stall detector stops a solve whose residual stagnates while "
+                 "its impulses keep growing — a jammed packing under the imposed piston "
+                 "velocity, whose rigid answer, if any, carries huge forces; the cap stops slow "
+                 "solves).</p>")
         rows = [[html.escape(r["ending"]), _v(r["steps"], "{:.0f}"), _v(r["sweeps_per_step"], "{:.0f}"),
                  _v(r["contact_sweeps"], "{:.3g}"), _pct(r["contact_sweep_share"]),
                  _v(r["solve_s"], "{:.3g}", " s"), _pct(r["solve_share"])]
@@ -227,17 +229,28 @@ def write(path, results, summ, machine, figs):
                  f"caps {s['scan_caps']}): <b>{s.get('first_jam_step')}</b> "
                  f"(t = {_v((s.get('first_jam_time_s') or math.nan) * 1e3, '{:.4g}', ' ms')}).</p>")
         rows = []
+        exact = {(e["scene"], e["step"]): e for e in j.get("exact", [])}
         for (sc, step, case) in dict.fromkeys((r["scene"], r["step"], r["case"]) for r in j["rows"]):
             rs = {r["cap"]: r for r in j["rows"] if (r["scene"], r["step"]) == (sc, step)}
+            e = exact.get((sc, step), {})
+            if e.get("note") or not e:
+                ex = html.escape(e.get("note", "not run"))
+            else:
+                ex = (f"{_v(e['piston_force_N'], '{:.4g}', ' N')} (residual "
+                      f"{_v(e['residual'], '{:.2g}')}: {'a solution' if e['solution'] else 'not a solution'})")
             rows.append([html.escape(f"{sc} step {step}: {case}")] +
                         [_v(rs[c]["piston_force_N"], "{:.4g}", " N") if c in rs else "—"
                          for c in (100, 1000, 10000, 100000)] +
-                        [_v(rs[max(rs)]["piston_un_min_mps"], "{:.2g}", " m/s")])
+                        [_v(rs[max(rs)]["piston_un_min_mps"], "{:.2g}", " m/s"), ex])
         h.append(_table(["problem", "cap 100", "cap 1 000", "cap 10 000", "cap 100 000",
-                         "piston u_n at the largest cap"], rows))
+                         "piston u_n at the largest cap", "exact (Siconos Lemke)"], rows))
+        h.append("<p>The exact column solves the same problem by pivoting (fc2d_lexicolemke), "
+                 "judged by dem2d's own residual (tolerance 1e-4): a force growing with the cap "
+                 "means Gauss–Seidel has not converged, and where Lemke finds a solution its "
+                 "force is where the growth is heading.</p>")
         for f in _figs(figs, "jam"):
             h.append(_img(f, "jam"))
-        h.append(f"<p class='note'>Data: {_csv('jam')}, {_csv('jam_scan')}.</p>")
+        h.append(f"<p class='note'>Data: {_csv('jam')}, {_csv('jam_scan')}, {_csv('jam_exact')}.</p>")
 
     sc = results.get("scaling")
     if sc:

@@ -1,8 +1,8 @@
 """Siconos as a peer: the same local problems solved by Siconos 4.4 and by dem2d.
 
 Problems: local problems dumped by `dem2d run --dump-problem` from the pressure twin (two
-steps of the ramp), from oedometer32 at its first jam (no solution: both solvers should
-fail to converge) and from the packing of `plan.sic_pack` grains; plus Siconos's own 2D
+steps of the ramp), from oedometer32 at the piston's impact (step 43, the jam detector's
+first flag: slow, solvable) and from the packing of `plan.sic_pack` grains; plus Siconos's own 2D
 test problems when SICONOS_FC2D_DATA names a folder holding them (fc2d_*.dat,
 FrictionContactProblem*.dat, FC2D_SliderCrank*.dat from siconos/siconos
 numerics/src/FrictionContact/test/data; not in the Debian package, never committed).

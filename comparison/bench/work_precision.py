@@ -1,6 +1,7 @@
 """Work-precision: error against the truth versus wall time, for both engines.
 
-Points: the reference over dt x tolerance x gamma, YADE over young x dt_safety for each
+Points: the reference over dt x tolerance x gamma x Anderson memory (the default and
+plain Gauss-Seidel, each its own family), YADE over young x dt_safety for each
 stock law, on both scene windows (config.SCENES). Each point: median wall time of
 `plan.repeats` runs (timing.py), status, error against the truth (error.py). Tables: the
 cheapest setting per engine (and per YADE law) that reaches an error of 10 %, 1 % and
@@ -14,12 +15,14 @@ the window are drawn but kept off the fronts.
 """
 import math
 
+from .. import schema
 from . import error, pareto, truth
 from .config import SCENES
 from .context import slug
 from .timing import Point
 
 LEVELS = (0.1, 0.01, 0.001)
+DEFAULT_ANDERSON = schema.load().keys["engine.reference.anderson_memory"].default
 USABLE = ("ok", "not_converged")
 
 
@@ -29,13 +32,15 @@ def _points(ctx, key, w):
     for dt in p.ref_dt:
         for tol in p.ref_tol:
             for g in p.ref_gamma:
-                tags = {"scene": key, "family": "reference", "dt": dt, "tolerance": tol,
-                        "gamma": g}
-                sets = w.sets([f"engine.reference.dt={dt!r}",
-                               f"engine.reference.tolerance={tol!r}",
-                               f"engine.reference.gamma={g!r}"])
-                pts.append(Point("reference", w.path, sets,
-                                 base / "reference" / slug({"dt": dt, "tol": tol, "g": g}), tags))
+                for aa in p.ref_anderson:
+                    tags = {"scene": key, "family": ref_family(aa), "dt": dt,
+                            "tolerance": tol, "gamma": g, "anderson": aa}
+                    sets = w.sets([f"engine.reference.dt={dt!r}",
+                                   f"engine.reference.tolerance={tol!r}",
+                                   f"engine.reference.gamma={g!r}",
+                                   f"engine.reference.anderson_memory={aa!r}"])
+                    name = slug({"dt": dt, "tol": tol, "g": g, "aa": aa})
+                    pts.append(Point("reference", w.path, sets, base / "reference" / name, tags))
     for law in p.yade_laws:
         for E in p.yade_young:
             for s in p.yade_dt_safety:
@@ -48,9 +53,15 @@ def _points(ctx, key, w):
     return pts
 
 
+def ref_family(memory):
+    """The default solver (Anderson memory as in the schema) is "reference"."""
+    return "reference" if memory == DEFAULT_ANDERSON else f"reference anderson={memory}"
+
+
 def setting(row):
     if row["engine"] == "reference":
-        return f"dt={row['dt_set']:g} s, tol={row['tolerance']:g}, gamma={row['gamma']:g}"
+        return (f"dt={row['dt_set']:g} s, tol={row['tolerance']:g}, gamma={row['gamma']:g}, "
+                f"anderson={row['anderson']:g}")
     return f"{row['law']}, E={row['young']:g} Pa, dt_safety={row['dt_safety']:g}"
 
 
@@ -63,7 +74,7 @@ def tables(rows, key):
     """Cheapest settings per engine (and YADE law) per level, and speed ratios."""
     groups = {"reference": [r for r in rows if r["engine"] == "reference"],
               "yade": [r for r in rows if r["engine"] == "yade"]}
-    for fam in sorted({r["family"] for r in rows if r["engine"] == "yade"}):
+    for fam in sorted({r["family"] for r in rows if r["family"] != "reference"}):
         groups[fam] = [r for r in rows if r["family"] == fam]
     cheap = []
     costs = {}

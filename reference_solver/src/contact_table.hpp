@@ -20,6 +20,20 @@ struct Contact {
   double rn, rt;      // impulses on j (on i: the opposite), N s
 };
 
+// Applies the impulse increment (dn, dt), in the contact's [n, t], to j and its opposite
+// to i: v += M^-1 H^T dr, the torque through each lever arm.
+inline void push_impulse(const Contact& c, Body* b, double dn, double dt) {
+  Body& bi = b[c.i];
+  Body& bj = b[c.j];
+  const double px = dn * c.nx - dt * c.ny, py = dn * c.ny + dt * c.nx;
+  bj.vx += bj.imx * px;
+  bj.vy += bj.imy * py;
+  bj.w -= bj.iI * c.rj * dt;
+  bi.vx -= bi.imx * px;
+  bi.vy -= bi.imy * py;
+  bi.w -= bi.iI * c.ri * dt;
+}
+
 struct ContactTable {
   std::vector<Contact> c;
   std::vector<std::uint64_t> key;  // (id_i << 32) | partner (grain id, or 0xfffffff0 + wall)

@@ -4,12 +4,16 @@
 #include <cmath>
 #include <cstdio>
 
+#include "anderson.hpp"
 #include "bipotential.hpp"
 
 namespace dem2d {
 
 namespace {
 constexpr std::size_t kStreams = 4;
+// Anderson steps every kAndersonPeriod sweeps (on the two-sweep map): half its cost for
+// about the same sweeps (pressure twin: 8.8 s against 12.1 s every sweep, GS 25.5 s).
+constexpr int kAndersonPeriod = 2;
 
 // One contact: local bipotential solve, then the impulse increment pushed into the bodies.
 template <bool Sums>
@@ -34,13 +38,7 @@ inline void solve_contact(Contact& c, Body* b, double mu, int local_iterations, 
   const double dn = rn - rn0, dt = rt - rt0;
   if (Sums) sr += rn * rn + rt * rt;
   if (dn == 0 && dt == 0) return;  // an open contact staying open: nothing to push
-  const double px = dn * c.nx + dt * tx, py = dn * c.ny + dt * ty;
-  bj.vx += bj.imx * px;
-  bj.vy += bj.imy * py;
-  bj.w -= bj.iI * c.rj * dt;
-  bi.vx -= bi.imx * px;
-  bi.vy -= bi.imy * py;
-  bi.w -= bi.iI * c.ri * dt;
+  push_impulse(c, b, dn, dt);
   c.rn = rn;
   c.rt = rt;
   if (Sums) sd += dn * dn + dt * dt;
@@ -82,7 +80,7 @@ void gs_sweep(std::vector<Contact>& cs, Body* b, double mu, int local_iterations
 
 double contact_residual(const std::vector<Contact>& cs, const Body* b, double mu, double rho,
                         double qnorm, const double* qn, const double* qt) {
-  double se = 0, su = 0, sr = 0;
+  double se = 0, sc = 0, su = 0, sr = 0;
   for (std::size_t a = 0; a < cs.size(); ++a) {
     const Contact& c = cs[a];
     const Body& bi = b[c.i];
@@ -95,13 +93,14 @@ double contact_residual(const std::vector<Contact>& cs, const Body* b, double mu
     project_cone(c.rn - rho * (un + mu * std::fabs(ut)), c.rt - rho * ut, mu, pn, pt);
     const double en = (c.rn - pn) / rho, et = (c.rt - pt) / rho;
     se += en * en + et * et;
+    if (un < 0) sc += un * un;
     su += (un - c.shift) * (un - c.shift) + ut * ut;
     const double wn = un - qn[a], wt = ut - qt[a];  // (W r)_a
     sr += wn * wn + wt * wt;
   }
   double scale = std::max({qnorm, std::sqrt(su), std::sqrt(sr)});
   if (scale == 0) return 0;
-  return std::sqrt(se) / scale;
+  return std::max(std::sqrt(se), std::sqrt(sc)) / scale;
 }
 
 namespace {
@@ -140,8 +139,12 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
   // A slow but well-posed solve has a small or falling residual and shrinking increments.
   const int window = o.fixed_sweeps ? 0 : o.jam_window;
   double res_prev = -1, imp_prev = -1, imp_prev2 = -1;
+  Anderson aa;
+  if (o.anderson > 0 && o.wn) aa.start(o.anderson, c, o.wn);
   for (int k = 1; k <= o.max_iterations; ++k) {
     double d2, r2;
+    // The last sweep's result, accelerated, is where this sweep starts (after its checks).
+    if (k > 1 && aa.on() && (k - 1) % kAndersonPeriod == 0) aa.step(c, b, o.mu);
     // The change is measured on the first sweep and then every 4th: it costs a pass over
     // the bodies, and a converging solve takes many sweeps anyway.
     const bool measure = !o.fixed_sweeps && (k == 1 || k % 4 == 0);

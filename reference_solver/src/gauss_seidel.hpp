@@ -1,7 +1,8 @@
 // Nonlinear Gauss-Seidel over the contact table: each contact in turn solves its local
 // frictional problem with the bipotential predictor-corrector (one or more local steps,
 // u updated through the local Delassus block), then pushes its impulse increment into
-// the two bodies so that the next contact sees it (Jean & Moreau 1992).
+// the two bodies so that the next contact sees it (Jean & Moreau 1992). With
+// SolveOptions::anderson > 0 the sweeps are Anderson-accelerated (anderson.hpp).
 #pragma once
 #include <vector>
 
@@ -22,6 +23,7 @@ struct SolveOptions {
   const double* wn = nullptr;  // local Delassus diagonal, for local_iterations > 1
   const double* wt = nullptr;
   bool fixed_sweeps = false;  // benchmark: run exactly max_iterations sweeps, no checks
+  int anderson = 0;  // Anderson memory (anderson.hpp); 0: plain Gauss-Seidel
   int jam_window = 50;  // sweeps; 0: only the cap ends a failing solve
   bool trace = false;  // print the measured sweeps to stderr (DEM2D_TRACE=1, debugging)
 };
@@ -61,6 +63,10 @@ void gs_sweep(std::vector<Contact>& c, Body* b, double mu, int local_iterations,
 // the scale a step with the piston still penetrating at its full speed would pass as
 // converged. The scale also leaves out the gap shift, which is not a body velocity
 // (qnorm must be computed the same way). q: the free local velocities, shift included.
+// The result is the larger of that and ||min(u_n, 0)|| / scale, the contacts still
+// closing: a solution has none, and once the impulses are 1e16 times rho u^ (an
+// extrapolation run away on an infeasible problem) r - rho u^ rounds to r and the
+// first term reads zero while the piston still penetrates at full speed.
 double contact_residual(const std::vector<Contact>& c, const Body* b, double mu, double rho,
                         double qnorm, const double* qn, const double* qt);
 

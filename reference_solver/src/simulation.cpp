@@ -15,6 +15,7 @@ Parameters parameters_from_scene(const Scene& s) {
   st.local_iterations = static_cast<int>(s.integer("engine.reference.local_iterations"));
   st.alert = s.num("engine.reference.alert");
   st.jam_window = static_cast<int>(s.integer("engine.reference.jam_window"));
+  st.anderson = static_cast<int>(s.integer("engine.reference.anderson_memory"));
   st.mu = s.num("material.friction");
   p.stop_on_not_converged = s.str("engine.reference.on_not_converged") == "stop";
   if (s.has_table("fragmentation") && s.flag("fragmentation.enabled")) {

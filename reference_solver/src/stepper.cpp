@@ -4,8 +4,9 @@
 //     shift max(g~, 0) / h, g~ = g + h(1-theta) u_n^n, that lets a predicted gap close.
 //  2. free velocities v_free = v^n + h M^-1 f(t + theta h) (gravity, piston pressure).
 //  3. q = local velocities at v_free; the warm-start impulses are applied to the bodies.
-//  4. Gauss-Seidel sweeps with the bipotential corrector until the relative impulse change
-//     and the normalised residual are below the tolerance, or the cap (not converged).
+//  4. Gauss-Seidel sweeps with the bipotential corrector, every second one followed by an
+//     Anderson extrapolation (anderson.hpp), until the relative impulse change and the
+//     normalised residual are below the tolerance, or a stall or the cap (not converged).
 //  5. positions q^{n+1} = q^n + h((1 - theta) v^n + theta v^{n+1}), piston included.
 //  6. penetration: the overlap of every table pair at q^{n+1}.
 // The caller then computes grain stresses (stress.cpp), checks Coulomb-Mohr and
@@ -130,14 +131,8 @@ StepInfo Stepper::step(double t, bool timing) {
     write_fc2d(dump_path_, w_, table_, p_.mu, wref);
     dump_path_.clear();
   }
-  for (const Contact& c : cs) {
-    if (c.rn == 0 && c.rt == 0) continue;
-    Body& bi = b[c.i];
-    Body& bj = b[c.j];
-    const double px = c.rn * c.nx - c.rt * c.ny, py = c.rn * c.ny + c.rt * c.nx;
-    bj.vx += bj.imx * px; bj.vy += bj.imy * py; bj.w -= bj.iI * c.rj * c.rt;
-    bi.vx -= bi.imx * px; bi.vy -= bi.imy * py; bi.w -= bi.iI * c.ri * c.rt;
-  }
+  for (const Contact& c : cs)
+    if (c.rn != 0 || c.rt != 0) push_impulse(c, b, c.rn, c.rt);
 
   // 4. Gauss-Seidel.
   SolveOptions o;
@@ -152,6 +147,7 @@ StepInfo Stepper::step(double t, bool timing) {
   o.wn = table_.wn.data();
   o.wt = table_.wt.data();
   o.fixed_sweeps = p_.fixed_sweeps;
+  o.anderson = p_.anderson;
   // A jam needs an imposed velocity: only a velocity-driven piston in contact can make the
   // problem infeasible. Elsewhere (force-driven, fixed walls) a stagnating solve is slow,
   // not impossible, and runs to the cap (a collapse can look like a jam for a while).

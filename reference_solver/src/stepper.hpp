@@ -21,6 +21,7 @@ struct StepParams {
   double mu = 0.2;
   bool fixed_sweeps = false;  // benchmark mode
   int jam_window = 50;  // sweeps between jam checks (0: off)
+  int anderson = 0;     // Anderson memory of the sweeps (0: plain Gauss-Seidel)
 };
 
 struct StepInfo {

@@ -34,8 +34,11 @@ radius = [0.005]
 )";
 
 double piston_force_with_cap(int cap) {
+  // Plain Gauss-Seidel: its impulses grow linearly with the sweeps along the jam's
+  // self-stress (Anderson's extrapolation, refused there, makes them erratic instead).
   Scene sc = scene_from_text(kJam, {"engine.reference.max_iterations=" + std::to_string(cap),
-                                    "engine.reference.jam_window=0"});
+                                    "engine.reference.jam_window=0",
+                                    "engine.reference.anderson_memory=0"});
   Simulation sim(world_from_scene(sc), parameters_from_scene(sc));
   StepRecord rec;
   EXPECT_TRUE(sim.advance(rec));

@@ -44,8 +44,9 @@ TEST(Validator, WrongTypeFromOverride) {
 
 TEST(Validator, UnknownKey) {
   EXPECT_EQ(err(std::string(kGood) + "[engine.reference]\nspeed = 1\n"),
-            "[engine.reference] speed: unknown key (known here: alert, dt, gamma, jam_window, "
-            "local_iterations, max_iterations, on_not_converged, theta, tolerance)");
+            "[engine.reference] speed: unknown key (known here: alert, anderson_memory, dt, "
+            "gamma, jam_window, local_iterations, max_iterations, on_not_converged, theta, "
+            "tolerance)");
 }
 
 TEST(Validator, Bounds) {

@@ -1,0 +1,155 @@
+#include "anderson.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "bipotential.hpp"
+
+namespace dem2d {
+
+void Anderson::start(int m, const std::vector<Contact>& c, const double* wn) {
+  m_ = std::clamp(m, 0, kMaxMemory);
+  count_ = head_ = 0;
+  have_prev_ = false;
+  if (!m_) return;
+  const std::size_t nc = c.size();
+  sw_.resize(nc);
+  x_.resize(2 * nc);
+  fprev_.resize(2 * nc);
+  gprev_.resize(2 * nc);
+  dF_.resize(static_cast<std::size_t>(m_) * 2 * nc);
+  dG_.resize(static_cast<std::size_t>(m_) * 2 * nc);
+  for (std::size_t a = 0; a < nc; ++a) {
+    sw_[a] = std::sqrt(wn[a]);
+    x_[2 * a] = c[a].rn;
+    x_[2 * a + 1] = c[a].rt;
+  }
+}
+
+namespace {
+// Solves the k x k system A g = r (k <= 16) by Gaussian elimination with partial
+// pivoting; false if singular or not finite.
+bool small_solve(int k, double* A, double* r, double* g) {
+  for (int p = 0; p < k; ++p) {
+    int piv = p;
+    for (int q = p + 1; q < k; ++q)
+      if (std::fabs(A[q * k + p]) > std::fabs(A[piv * k + p])) piv = q;
+    if (!(std::fabs(A[piv * k + p]) > 0)) return false;
+    if (piv != p) {
+      for (int j = 0; j < k; ++j) std::swap(A[p * k + j], A[piv * k + j]);
+      std::swap(r[p], r[piv]);
+    }
+    for (int q = p + 1; q < k; ++q) {
+      const double l = A[q * k + p] / A[p * k + p];
+      for (int j = p; j < k; ++j) A[q * k + j] -= l * A[p * k + j];
+      r[q] -= l * r[p];
+    }
+  }
+  for (int p = k - 1; p >= 0; --p) {
+    double s = r[p];
+    for (int j = p + 1; j < k; ++j) s -= A[p * k + j] * g[j];
+    g[p] = s / A[p * k + p];
+    if (!std::isfinite(g[p])) return false;
+  }
+  return true;
+}
+}  // namespace
+
+void Anderson::step(std::vector<Contact>& c, Body* b, double mu) {
+  const std::size_t nc = c.size(), n2 = 2 * nc;
+  const int m = m_, h = head_;
+  // Columns other than the one being written that hold a difference.
+  int others[kMaxMemory], no = 0;
+  for (int p = 0; p < count_; ++p)
+    if (p != h) others[no++] = p;
+  double dots[kMaxMemory] = {}, gdots[kMaxMemory] = {}, rhs[kMaxMemory] = {}, self = 0,
+         gself = 0, rhs_new = 0, fn2 = 0;
+  double* Fh = dF_.data() + h * n2;
+  double* Gh = dG_.data() + h * n2;
+  // Pass 1: f = sqrt(W_nn) (G(x) - x), the new differences and their dot products.
+  for (std::size_t a = 0; a < nc; ++a) {
+    const double gn = c[a].rn, gt = c[a].rt, s = sw_[a];
+    const double fn = s * (gn - x_[2 * a]), ft = s * (gt - x_[2 * a + 1]);
+    fn2 += fn * fn + ft * ft;
+    if (have_prev_) {
+      const double Fn = fn - fprev_[2 * a], Ft = ft - fprev_[2 * a + 1];
+      const double Gn = gn - gprev_[2 * a], Gt = gt - gprev_[2 * a + 1], w = s * s;
+      Fh[2 * a] = Fn;
+      Fh[2 * a + 1] = Ft;
+      Gh[2 * a] = Gn;
+      Gh[2 * a + 1] = Gt;
+      self += Fn * Fn + Ft * Ft;
+      gself += w * (Gn * Gn + Gt * Gt);
+      rhs_new += Fn * fn + Ft * ft;
+      for (int q = 0; q < no; ++q) {
+        const double* P = dF_.data() + others[q] * n2 + 2 * a;
+        const double* Q = dG_.data() + others[q] * n2 + 2 * a;
+        dots[q] += P[0] * Fn + P[1] * Ft;
+        gdots[q] += w * (Q[0] * Gn + Q[1] * Gt);
+        rhs[q] += P[0] * fn + P[1] * ft;
+      }
+    }
+    fprev_[2 * a] = fn;
+    fprev_[2 * a + 1] = ft;
+    gprev_[2 * a] = gn;
+    gprev_[2 * a + 1] = gt;
+  }
+  const double fnorm = std::sqrt(fn2);
+  int k = 0;
+  int cols[kMaxMemory];
+  double A[kMaxMemory * kMaxMemory], r[kMaxMemory], gam[kMaxMemory];
+  if (have_prev_ && fnorm > 2.0 * fnorm_prev_) {
+    count_ = head_ = 0;  // the regimes changed: the old differences describe another map
+  } else if (have_prev_ && self > 0) {
+    for (int q = 0; q < no; ++q) {
+      gram_[others[q] * m + h] = gram_[h * m + others[q]] = dots[q];
+      gramg_[others[q] * m + h] = gramg_[h * m + others[q]] = gdots[q];
+    }
+    gram_[h * m + h] = self;
+    gramg_[h * m + h] = gself;
+    // Least squares over the stored columns: normal equations, Tikhonov-regularised
+    // relative to the trace (columns nearly parallel once the iteration converges).
+    for (int q = 0; q < no; ++q) cols[k++] = others[q];
+    cols[k++] = h;
+    double tr = 0;
+    for (int p = 0; p < k; ++p) {
+      for (int q = 0; q < k; ++q) A[p * k + q] = gram_[cols[p] * m + cols[q]];
+      r[p] = p < no ? rhs[p] : rhs_new;
+      tr += A[p * k + p];
+    }
+    for (int p = 0; p < k; ++p) A[p * k + p] += 1e-10 * tr;
+    if (!small_solve(k, A, r, gam)) k = 0;
+    double step2 = 0;  // |dG gamma|^2 = gamma^T <dG, dG> gamma
+    for (int p = 0; p < k; ++p)
+      for (int q = 0; q < k; ++q) step2 += gam[p] * gramg_[cols[p] * m + cols[q]] * gam[q];
+    if (!(step2 <= kMaxStep * kMaxStep * fn2)) k = 0;
+    count_ = std::min(count_ + 1, m);
+    head_ = (h + 1) % m;
+  }
+  have_prev_ = true;
+  fnorm_prev_ = fnorm;
+  // Pass 2: x+ = G(x) - dG gamma, projected on the cone, and the bodies moved with it.
+  for (std::size_t a = 0; a < nc; ++a) {
+    Contact& ct = c[a];
+    double xn = ct.rn, xt = ct.rt;
+    for (int p = 0; p < k; ++p) {
+      const double* G = dG_.data() + cols[p] * n2 + 2 * a;
+      xn -= gam[p] * G[0];
+      xt -= gam[p] * G[1];
+    }
+    if (k) {
+      double pn, pt;
+      project_cone(xn, xt, mu, pn, pt);
+      const double dn = pn - ct.rn, dt = pt - ct.rt;
+      if (dn != 0 || dt != 0) {
+        push_impulse(ct, b, dn, dt);
+        ct.rn = pn;
+        ct.rt = pt;
+      }
+    }
+    x_[2 * a] = ct.rn;
+    x_[2 * a + 1] = ct.rt;
+  }
+}
+
+}  // namespace dem2d

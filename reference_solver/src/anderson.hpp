@@ -1,0 +1,49 @@
+// Anderson acceleration of the Gauss-Seidel sweep (type II, Walker & Ni 2011,
+// "Anderson acceleration for fixed-point iterations", SIAM J. Numer. Anal. 49).
+// One sweep is a map x -> G(x) on the impulses; Gauss-Seidel iterates it and converges
+// linearly, slowly on a fragmented packing (about 0.998 per sweep: masses differ 121x
+// between a parent and its a/11 fragments). Anderson keeps the last m differences
+// dF_p = f_{p+1} - f_p, dG_p = G(x_{p+1}) - G(x_p) of the residuals f = G(x) - x and
+// steps to
+//     x+ = G(x) - dG gamma,   gamma = argmin |f - dF gamma|,
+// the fixed point of the affine model through those iterates (GMRES on the sweep's
+// linearisation once the contact regimes settle). Norm: sqrt(W_nn) |dr| per component
+// (velocity units, so a light fragment's contact weighs what it moves). x+ is projected
+// on each Coulomb cone and pushed into the bodies; the next sweep starts from it. A
+// residual that more than doubles (the regimes changed) empties the memory. A step
+// |dG gamma| longer than kMaxStep |f| is not taken (plain Gauss-Seidel for that sweep):
+// on an infeasible problem (a jam) the residuals stop changing, dF -> 0 and gamma
+// diverges; unguarded, the extrapolated impulses grow until r - gamma u^ rounds to r
+// and the residual reads zero.
+#pragma once
+#include <vector>
+
+#include "contact_table.hpp"
+#include "world.hpp"
+
+namespace dem2d {
+
+class Anderson {
+ public:
+  static constexpr int kMaxMemory = 16;
+  static constexpr double kMaxStep = 1e3;
+  // m: memory (0 off). w: W_nn per contact (the weights). Impulses start from `c`.
+  void start(int m, const std::vector<Contact>& c, const double* wn);
+  bool on() const { return m_ > 0; }
+  // After a sweep: c holds G(x). Replaces the impulses by the accelerated iterate and
+  // updates the body velocities by the change (v += M^-1 H^T dr).
+  void step(std::vector<Contact>& c, Body* b, double mu);
+
+ private:
+  int m_ = 0, count_ = 0, head_ = 0;
+  bool have_prev_ = false;
+  double fnorm_prev_ = 0;
+  std::vector<double> sw_;           // sqrt(W_nn) per contact
+  std::vector<double> x_;            // 2 per contact: the iterate the sweep started from
+  std::vector<double> fprev_, gprev_;
+  std::vector<double> dF_, dG_;      // m columns of 2 per contact
+  double gram_[kMaxMemory * kMaxMemory] = {};   // <dF_p, dF_q>
+  double gramg_[kMaxMemory * kMaxMemory] = {};  // <dG_p, dG_q>, weighted by W_nn
+};
+
+}  // namespace dem2d
