@@ -60,9 +60,10 @@ def findings(run):
                     + (f": the solver stopped them at its cap or jam detector "
                        f"({', '.join(stop)})" if stop else "") + ". ")
         if control == "velocity":
-            sentence += ("The rigid packing is jammed under the imposed piston velocity: no "
-                         "contact forces satisfy non-penetration there, so the piston force on "
-                         "those steps depends on where the solver stopped ("
+            sentence += ("The rigid packing is jammed under the imposed piston velocity: the "
+                         "solver stalled far from the rigid answer (where one exists it carries "
+                         "much larger forces: the packing nearly locks; `make bench`, The jam), "
+                         "so the piston force on those steps depends on where the solver stopped ("
                          + (", ".join(stop) or "its iteration cap") + "), not on the physics. "
                          "Read those parts of the curves as 'jammed', not as values; the "
                          "pressure-driven twin (oedometer32_pressure) is well-posed.")

@@ -44,9 +44,9 @@ def _mark_problems(ax, run, k, c, y_of_t):
 
 
 def _clip_unconverged(ax, runs):
-    """Keep the y scale on the converged rows: values of not-converged rows (a jammed rigid
-    packing, where the force grows with the iteration cap) may be orders of magnitude
-    larger. Clipped values are named in the figure, not hidden."""
+    """Keep the y scale on the converged rows: values of not-converged rows (a stalled
+    solve of a jammed rigid packing, where the force grows with the iteration cap) may be
+    orders of magnitude larger. Clipped values are named in the figure, not hidden."""
     good, allv = [], []
     for run in runs.values():
         h = run.history
