@@ -2,9 +2,10 @@
 
 Packings of 10^2..10^5 grains (packings.py) under a 0.1 MPa pressure piston, no breakage.
 Reference: `dem2d bench-step` (fragmentation off, after a warm-up): seconds per step at
-a fixed 50 Gauss-Seidel sweeps with one bipotential step per contact (the kernel,
-`--sweeps 50 --set engine.reference.local_iterations=1`: ns per contact per sweep), and
-to convergence with the scene defaults (tolerance 1e-4, cap 1000, 3 local iterations);
+a fixed 50 plain Gauss-Seidel sweeps with one bipotential step per contact (the kernel,
+`--sweeps 50 --set engine.reference.local_iterations=1 --set
+engine.reference.anderson_memory=0`: ns per contact per sweep), and to convergence with
+the scene defaults (tolerance 1e-4, cap 1000, 3 local iterations, Anderson memory 3);
 peak RSS (VmHWM of the process, timing.run_process). YADE: `comparison run --engine yade` for a fixed number of steps of the
 default law (viscoelastic, E = 1e10, dt_safety 0.4); seconds per step = the loop's wall
 time / steps (run.json, without start-up and scene building), peak RSS of the process.
@@ -49,8 +50,8 @@ def reference(ctx, n, scene):
     reps = ctx.plan.scale_repeats
     out = {}
     s, w = STEPS[n]
-    kern = [_bench_step(scene, s, w, sweeps=50, sets=["engine.reference.local_iterations=1"])
-            for _ in range(reps)]
+    plain = ["engine.reference.local_iterations=1", "engine.reference.anderson_memory=0"]
+    kern = [_bench_step(scene, s, w, sweeps=50, sets=plain) for _ in range(reps)]
     s, w = CONV_STEPS[n]
     conv = [_bench_step(scene, s, w) for _ in range(reps)]
     out.update({
