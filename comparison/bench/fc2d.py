@@ -222,8 +222,11 @@ def dem2d_residual(prob, r):
     """dem2d's acceptance residual (gauss_seidel.hpp contact_residual) on a file problem:
     max(||r - P_K(r - u^)||, ||min(u_n, 0)||) / max(||q||, ||W r||, ||u||): ||W r|| in
     place of ||r|| (a huge self-stress cannot make a violated constraint look small) and
-    the contacts still closing. q here includes the gap shift (dem2d's scale leaves it out,
-    so this scale can only be larger)."""
+    the contacts still closing. Its definition, not its number: dem2d's ||q|| leaves out
+    the gap shift and runs over every contact of its table, a dump holds the closing and
+    warm-started ones with the shift in q, so the two scales differ (measured on
+    oedometer32 dumps: ||q|| 0.17-3.7 here against 0.5-11 in dem2d, i.e. up to 14x
+    stricter here where ||q|| sets the scale)."""
     r = np.asarray(r, float)
     wr = prob.W @ r
     u = wr + prob.q

@@ -17,8 +17,10 @@ exactly `cap` sweeps; the piston force is the normal impulse of the piston conta
 - The pressure twin's steps 50 (0.5 ms, the ramp) and 800 (8 ms, 0.8 MPa): the answer
   stops depending on the cap once the solve converges.
 
-Each case is also solved exactly, by Siconos's pivoting solver fc2d_lexicolemke on the
-same problem (up to EXACT_MAX contacts), judged by dem2d's own acceptance residual: the
+The Gauss-Seidel rows' `residual` is Siconos's measure (fc2d.residual, ||r|| in the
+scale, as local-solve reports it). Each case is also solved exactly, by Siconos's
+pivoting solver fc2d_lexicolemke on the same problem (up to EXACT_MAX contacts), judged
+by dem2d's acceptance residual as defined on the dumped problem (fc2d.dem2d_residual): the
 growth with the cap says Gauss-Seidel has not converged, not that no solution exists
 (on the plain Gauss-Seidel trajectory, step 2500: Lemke's answer has residual 1.2e-6 and
 a piston force of 1.2e5 N, against 2.9e3 N after 10^4 sweeps: the packing nearly locks,

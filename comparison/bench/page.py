@@ -245,9 +245,10 @@ def write(path, results, summ, machine, figs):
         h.append(_table(["problem", "cap 100", "cap 1 000", "cap 10 000", "cap 100 000",
                          "piston u_n at the largest cap", "exact (Siconos Lemke)"], rows))
         h.append("<p>The exact column solves the same problem by pivoting (fc2d_lexicolemke), "
-                 "judged by dem2d's own residual (tolerance 1e-4): a force growing with the cap "
-                 "means Gauss–Seidel has not converged, and where Lemke finds a solution its "
-                 "force is where the growth is heading.</p>")
+                 "judged by dem2d's residual definition on the dumped problem (tolerance "
+                 "1e-4): a force growing with the cap means Gauss–Seidel has not converged, "
+                 "and where Lemke finds a solution its force is where the growth is "
+                 "heading.</p>")
         for f in _figs(figs, "jam"):
             h.append(_img(f, "jam"))
         h.append(f"<p class='note'>Data: {_csv('jam')}, {_csv('jam_scan')}, {_csv('jam_exact')}.</p>")

@@ -147,7 +147,9 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
     if (k > 1 && aa.on() && (k - 1) % kAndersonPeriod == 0) aa.step(c, b, o.mu);
     // The change is measured on the first sweep and then every 4th: it costs a pass over
     // the bodies, and a converging solve takes many sweeps anyway.
-    const bool measure = !o.fixed_sweeps && (k == 1 || k % 4 == 0);
+    // The last sweep too, so that the verdict at the cap describes the returned state.
+    const bool measure =
+        !o.fixed_sweeps && (k == 1 || k % 4 == 0 || k == o.max_iterations);
     const bool jam_check = window > 0 && k % window == 0;
     // The sums |dr|^2, |r|^2 (NaN check, impulse growth) are taken on the sweeps that
     // look at them; a NaN stays a NaN until then.

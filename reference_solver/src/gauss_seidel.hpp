@@ -43,7 +43,7 @@ struct SolveResult {
   // packing, where W is singular and Gauss-Seidel drifts along self-equilibrated
   // impulse fields that change nothing.)
   double change = 0;
-  double residual = 0;   // ||r - P_K(r - rho u^)|| / (rho max(||q||, ||r||/rho, ||u||))
+  double residual = 0;   // contact_residual() below, at the state returned
   bool converged = false;
   bool finite = true;
   double impulse_half = 0, impulse_end = 0;  // ||r|| at half the cap and at the end
@@ -66,7 +66,9 @@ void gs_sweep(std::vector<Contact>& c, Body* b, double mu, int local_iterations,
 // The result is the larger of that and ||min(u_n, 0)|| / scale, the contacts still
 // closing: a solution has none, and once the impulses are 1e16 times rho u^ (an
 // extrapolation run away on an infeasible problem) r - rho u^ rounds to r and the
-// first term reads zero while the piston still penetrates at full speed.
+// first term reads zero while the piston still penetrates at full speed. (An opening
+// contact under such an impulse would still read zero: out of reach, plain sweeps get to
+// r / (rho u) ~ 4e6 after 1e5 sweeps on a jam, and Anderson's steps are bounded.)
 double contact_residual(const std::vector<Contact>& c, const Body* b, double mu, double rho,
                         double qnorm, const double* qn, const double* qt);
 
