@@ -12,7 +12,7 @@ namespace dem2d {
 namespace {
 constexpr std::size_t kStreams = 4;
 // Anderson steps every kAndersonPeriod sweeps (on the two-sweep map): half its cost for
-// about the same sweeps (pressure twin: 8.8 s against 12.1 s every sweep, GS 25.5 s).
+// about the same sweeps (pressure twin: 8.8 s against 12.1 s every sweep; plain 31 s).
 constexpr int kAndersonPeriod = 2;
 
 // One contact: local bipotential solve, then the impulse increment pushed into the bodies.
