@@ -36,15 +36,20 @@ def test_siconos_and_dem2d_solve_a_dumped_oedometer_step(tmp_path):
     r_sic, u_sic = np.zeros(2 * prob.contacts), np.zeros(2 * prob.contacts)
     assert sn.fc2d_nsgs_dense(P, r_sic, u_sic, so) == 0
 
-    ours = subprocess.run([str(DEM2D), "local-solve", str(dump), "--tolerance", str(TOL),
-                           "--max-iterations", "100000", "--out", str(tmp_path / "r.csv")],
-                          capture_output=True, text=True)
-    assert ours.returncode == 0 and "converged" in ours.stdout, ours.stdout + ours.stderr
-    rr = pd.read_csv(tmp_path / "r.csv")
-    r_ours = np.column_stack([rr["rn"], rr["rt"]]).ravel()
-
-    assert fc2d.residual(prob, r_sic) < 10 * TOL and fc2d.residual(prob, r_ours) < 10 * TOL
+    assert fc2d.residual(prob, r_sic) < 10 * TOL
     piston = np.array([j == -4 for _, j in pairs])
     assert piston.any()
-    p_ours, p_sic = r_ours[0::2][piston].sum(), r_sic[0::2][piston].sum()
-    assert abs(p_ours - p_sic) <= 1e-3 * abs(p_sic)
+    p_sic = r_sic[0::2][piston].sum()
+    sweeps = {}
+    for anderson in ("0", "3"):        # plain Gauss-Seidel, and the stepper's default
+        ours = subprocess.run([str(DEM2D), "local-solve", str(dump), "--tolerance", str(TOL),
+                               "--max-iterations", "100000", "--anderson", anderson,
+                               "--out", str(tmp_path / "r.csv")], capture_output=True, text=True)
+        assert ours.returncode == 0 and "converged" in ours.stdout, ours.stdout + ours.stderr
+        sweeps[anderson] = int(ours.stdout.split(" contacts, ")[1].split()[0])
+        rr = pd.read_csv(tmp_path / "r.csv")
+        r_ours = np.column_stack([rr["rn"], rr["rt"]]).ravel()
+        assert fc2d.residual(prob, r_ours) < 10 * TOL
+        p_ours = r_ours[0::2][piston].sum()
+        assert abs(p_ours - p_sic) <= 1e-3 * abs(p_sic), anderson
+    assert sweeps["3"] < sweeps["0"]

@@ -376,7 +376,8 @@ def siconos(res, out):
     probs = list(dict.fromkeys(dumped["problem"]))
     fig, axes = plt.subplots(1, 2, figsize=(16, 6))
     ax = axes[0]
-    sty = {"dem2d": ("o", "-"), "nsgs_dense": ("s", "--"), "nsgs_sbm": ("^", ":"), "lexicolemke": ("*", "")}
+    sty = {"dem2d": ("o", "-"), "dem2d anderson": ("D", "-."), "nsgs_dense": ("s", "--"),
+           "nsgs_sbm": ("^", ":"), "lexicolemke": ("*", "")}
     cols = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     handles = []
     for k, p in enumerate(probs):
@@ -392,7 +393,7 @@ def siconos(res, out):
             ax.plot(nr["tolerance"], nr["seconds"], "x", color=cols[k % len(cols)], ms=10, mew=2)
         handles.append(Line2D([], [], color=cols[k % len(cols)], label=p))
     handles += [Line2D([], [], color="k", marker=sty[s][0], ls=sty[s][1], label=s)
-                for s in ("dem2d", "nsgs_dense", "nsgs_sbm")]
+                for s in ("dem2d", "dem2d anderson", "nsgs_dense", "nsgs_sbm")]
     handles.append(Line2D([], [], color="k", marker="x", ls="", label="tolerance not reached (budget)"))
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -412,9 +413,9 @@ def siconos(res, out):
         names = list(dict.fromkeys(t["problem"]))
         tol = t["tolerance"].dropna().min()
         ax.axhspan(tol, 10, color=FAIL, alpha=0.5, label=f"above the requested {tol:g}: not solved")
-        for j, s in enumerate(("dem2d", "nsgs_dense", "nsgs_sbm", "lexicolemke")):
+        for j, s in enumerate(("dem2d", "dem2d anderson", "nsgs_dense", "nsgs_sbm", "lexicolemke")):
             h = t[(t["solver"] == s) & ((t["tolerance"] == tol) | (s == "lexicolemke"))]
-            xs = [names.index(p) + (j - 1.5) * 0.18 for p in h["problem"]]
+            xs = [names.index(p) + (j - 2) * 0.15 for p in h["problem"]]
             ax.scatter(xs, h["shared_residual"].clip(lower=1e-18), marker=sty[s][0], s=40, label=s)
         ax.set_xticks(range(len(names)))
         ax.set_xticklabels([n.replace(".dat", "").replace("FrictionContactProblem", "FCP")

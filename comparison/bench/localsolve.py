@@ -12,14 +12,17 @@ LINE = re.compile(r": (\d+) contacts, (\d+) Gauss-Seidel sweeps, ([0-9.eE+-]+) s
 
 
 def solve(problem, tolerance=1e-4, max_iterations=10000, gamma=None, local_iterations=None,
-          out=None, timeout=600):
-    """dict(contacts, sweeps, seconds, residual, converged, diverged, returncode, r, u)."""
+          out=None, timeout=600, anderson=None):
+    """dict(contacts, sweeps, seconds, residual, converged, diverged, returncode, r, u).
+    Plain Gauss-Seidel unless `anderson` (a memory, as engine.reference.anderson_memory)."""
     argv = [str(DEM2D), "local-solve", str(problem), "--tolerance", repr(tolerance),
             "--max-iterations", str(max_iterations)]
     if gamma is not None:
         argv += ["--gamma", repr(gamma)]
     if local_iterations is not None:
         argv += ["--local-iterations", str(local_iterations)]
+    if anderson is not None:
+        argv += ["--anderson", str(anderson)]
     if out is not None:
         argv += ["--out", str(out)]
     p = subprocess.run(argv, capture_output=True, text=True, timeout=timeout)

@@ -293,7 +293,8 @@ def write(path, results, summ, machine, figs):
                              "sweeps", "shared residual", "own error",
                              "piston normal impulse [N s]", "Σ r_n (file units)"], rows,
                             left=(0, 2)))
-            rows = [[html.escape(r["problem"]), _v(r["tolerance"]), html.escape(r["peer"]),
+            rows = [[html.escape(r["problem"]), _v(r["tolerance"]),
+                     html.escape(r.get("dem2d", "dem2d")), html.escape(r["peer"]),
                      _v(r["dem2d_s"], "{:.3g}", " s"), _v(r["peer_s"], "{:.3g}", " s"),
                      _v(r["peer_over_dem2d"], "{:.3g}", "×"),
                      _pct(r.get("rel_diff_piston_normal_Ns", r.get("rel_diff_total_normal")))]
@@ -301,8 +302,8 @@ def write(path, results, summ, machine, figs):
             h.append("<p>Time ratios (both reached the tolerance) and the relative difference of "
                      "the macroscopic quantity (piston normal impulse for dumped problems, "
                      "Σ r_n otherwise):</p>")
-            h.append(_table(["problem", "tolerance", "peer", "dem2d", "peer", "peer / dem2d",
-                             "macro difference"], rows, left=(0, 2)))
+            h.append(_table(["problem", "tolerance", "dem2d", "peer", "dem2d time", "peer time",
+                             "peer / dem2d", "macro difference"], rows, left=(0, 2, 3)))
             for f in _figs(figs, "siconos"):
                 h.append(_img(f, "siconos"))
             h.append(f"<p class='note'>Data: {_csv('siconos_peer')}, {_csv('siconos_peer_ratios')}.</p>")

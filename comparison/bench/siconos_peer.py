@@ -7,7 +7,8 @@ test problems when SICONOS_FC2D_DATA names a folder holding them (fc2d_*.dat,
 FrictionContactProblem*.dat, FC2D_SliderCrank*.dat from siconos/siconos
 numerics/src/FrictionContact/test/data; not in the Debian package, never committed).
 
-Solvers: dem2d local-solve (Gauss-Seidel with the bipotential, cold start), Siconos
+Solvers: dem2d local-solve (Gauss-Seidel with the bipotential, cold start), plain and with
+the stepper's default Anderson acceleration ("dem2d anderson"), Siconos
 fc2d_nsgs_dense on the dense W (up to `plan.sic_dense_max` contacts: its cost per sweep
 grows as the square of the size), fc2d_nsgs_sbm on W in sparse block storage (every
 problem; the only one that fits the 10^4 packing), fc2d_lexicolemke (up to LEMKE_MAX
@@ -33,6 +34,9 @@ from . import fc2d, localsolve, packings
 from .config import SCENES
 
 ENV = "SICONOS_FC2D_DATA"
+# dem2d's local-solve variants: plain Gauss-Seidel (the paper's) and with the default
+# Anderson memory of the stepper (scenes/schema.toml engine.reference.anderson_memory).
+DEM2D = {"dem2d": None, "dem2d anderson": 3}
 LEMKE_MAX = 100
 BUDGET_S = 60.0          # local-solve's process timeout is derived from it
 PATTERNS = ("fc2d_*.dat", "FrictionContactProblem*.dat", "FC2D_SliderCrank*.dat")
@@ -97,16 +101,16 @@ def _siconos_solve(kind, prob, sic_sbm, tol, max_iter):
             "own_error": float(so.dparam[sn.SICONOS_DPARAM_RESIDU])}
 
 
-def _dem2d_solve(path, tol, max_iter, rfile):
+def _dem2d_solve(path, tol, max_iter, rfile, anderson=None):
     r = localsolve.solve(path, tolerance=tol, max_iterations=int(max_iter), out=rfile,
-                         timeout=BUDGET_S * 10 + 60)
+                         timeout=BUDGET_S * 10 + 60, anderson=anderson)
     return {"seconds": r.get("seconds", math.nan), "r": r.get("r"), "info": r["returncode"],
             "iterations": r.get("sweeps"), "own_error": r.get("residual", math.nan)}
 
 
 def _solver_call(solver, path, prob, sic_sbm, tol, cap, rfile):
-    if solver == "dem2d":
-        return _dem2d_solve(path, tol, cap, rfile)
+    if solver in DEM2D:
+        return _dem2d_solve(path, tol, cap, rfile, DEM2D[solver])
     return _siconos_solve(solver, prob, sic_sbm, tol, cap)
 
 
@@ -114,7 +118,7 @@ def _calibrated_cap(solver, path, prob, sic_sbm, rfile, budget):
     """The sweep cap that `budget` seconds allow, from a timed 20-sweep solve."""
     if solver == "lexicolemke":
         return 0
-    probe = _solver_call(solver, path, prob, sic_sbm, 1e-300 if solver == "dem2d" else 1e-14,
+    probe = _solver_call(solver, path, prob, sic_sbm, 1e-300 if solver in DEM2D else 1e-14,
                          20, rfile)
     per_sweep = max(probe["seconds"], 1e-7) / max(1, probe["iterations"] or 20)
     return int(max(50, min(200000, budget / per_sweep)))
@@ -125,7 +129,7 @@ def solve_problem(name, path, prob, meta, tols, repeats, sbm_path, rfile, log, b
     """Rows, one per solver and tolerance."""
     import siconos.numerics as sn
     sic_sbm = sn.frictionContact_new_from_filename(str(sbm_path))
-    solvers = ["dem2d"]
+    solvers = list(DEM2D)
     if prob.contacts <= dense_max:
         solvers.append("nsgs_dense")
     solvers.append("nsgs_sbm")
@@ -224,9 +228,9 @@ def run(ctx):
     for name in dict.fromkeys(r["problem"] for r in rows):
         for tol in sorted({r["tolerance"] for r in rows if r["problem"] == name
                            and r["tolerance"] == r["tolerance"]}):
-            d = next((r for r in rows if r["problem"] == name and r["solver"] == "dem2d"
-                      and r["tolerance"] == tol), None)
-            for s in ("nsgs_dense", "nsgs_sbm"):
+            for variant, s in ((v, s) for v in DEM2D for s in ("nsgs_dense", "nsgs_sbm")):
+                d = next((r for r in rows if r["problem"] == name and r["solver"] == variant
+                          and r["tolerance"] == tol), None)
                 o = next((r for r in rows if r["problem"] == name and r["solver"] == s
                           and r["tolerance"] == tol), None)
                 if d and o:
@@ -236,7 +240,7 @@ def run(ctx):
                         if q in d and q in o:
                             den = max(abs(d[q]), abs(o[q]))
                             rel[f"rel_diff_{q}"] = abs(d[q] - o[q]) / den if den > 0 else 0.0
-                    ratios.append({"problem": name, "tolerance": tol, "peer": s,
+                    ratios.append({"problem": name, "tolerance": tol, "dem2d": variant, "peer": s,
                                    "dem2d_s": d["seconds"], "peer_s": o["seconds"],
                                    "peer_over_dem2d": o["seconds"] / d["seconds"]
                                    if both and d["seconds"] > 0 else math.nan,

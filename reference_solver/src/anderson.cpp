@@ -7,7 +7,8 @@
 
 namespace dem2d {
 
-void Anderson::start(int m, const std::vector<Contact>& c, const double* wn) {
+template <class Imp>
+void Anderson::start(int m, const Imp& c, const double* wn) {
   m_ = std::clamp(m, 0, kMaxMemory);
   count_ = head_ = 0;
   have_prev_ = false;
@@ -21,8 +22,8 @@ void Anderson::start(int m, const std::vector<Contact>& c, const double* wn) {
   dG_.resize(static_cast<std::size_t>(m_) * 2 * nc);
   for (std::size_t a = 0; a < nc; ++a) {
     sw_[a] = std::sqrt(wn[a]);
-    x_[2 * a] = c[a].rn;
-    x_[2 * a + 1] = c[a].rt;
+    x_[2 * a] = c.rn(a);
+    x_[2 * a + 1] = c.rt(a);
   }
 }
 
@@ -55,7 +56,8 @@ bool small_solve(int k, double* A, double* r, double* g) {
 }
 }  // namespace
 
-void Anderson::step(std::vector<Contact>& c, Body* b, double mu) {
+template <class Imp>
+void Anderson::step(Imp& c) {
   const std::size_t nc = c.size(), n2 = 2 * nc;
   const int m = m_, h = head_;
   // Columns other than the one being written that hold a difference.
@@ -68,7 +70,7 @@ void Anderson::step(std::vector<Contact>& c, Body* b, double mu) {
   double* Gh = dG_.data() + h * n2;
   // Pass 1: f = sqrt(W_nn) (G(x) - x), the new differences and their dot products.
   for (std::size_t a = 0; a < nc; ++a) {
-    const double gn = c[a].rn, gt = c[a].rt, s = sw_[a];
+    const double gn = c.rn(a), gt = c.rt(a), s = sw_[a];
     const double fn = s * (gn - x_[2 * a]), ft = s * (gt - x_[2 * a + 1]);
     fn2 += fn * fn + ft * ft;
     if (have_prev_) {
@@ -130,8 +132,8 @@ void Anderson::step(std::vector<Contact>& c, Body* b, double mu) {
   fnorm_prev_ = fnorm;
   // Pass 2: x+ = G(x) - dG gamma, projected on the cone, and the bodies moved with it.
   for (std::size_t a = 0; a < nc; ++a) {
-    Contact& ct = c[a];
-    double xn = ct.rn, xt = ct.rt;
+    const double gn = c.rn(a), gt = c.rt(a);
+    double xn = gn, xt = gt;
     for (int p = 0; p < k; ++p) {
       const double* G = dG_.data() + cols[p] * n2 + 2 * a;
       xn -= gam[p] * G[0];
@@ -139,17 +141,17 @@ void Anderson::step(std::vector<Contact>& c, Body* b, double mu) {
     }
     if (k) {
       double pn, pt;
-      project_cone(xn, xt, mu, pn, pt);
-      const double dn = pn - ct.rn, dt = pt - ct.rt;
-      if (dn != 0 || dt != 0) {
-        push_impulse(ct, b, dn, dt);
-        ct.rn = pn;
-        ct.rt = pt;
-      }
+      project_cone(xn, xt, c.friction(a), pn, pt);
+      if (pn != gn || pt != gt) c.set(a, pn, pt);
     }
-    x_[2 * a] = ct.rn;
-    x_[2 * a + 1] = ct.rt;
+    x_[2 * a] = c.rn(a);
+    x_[2 * a + 1] = c.rt(a);
   }
 }
+
+template void Anderson::start(int, const TableImpulses&, const double*);
+template void Anderson::step(TableImpulses&);
+template void Anderson::start(int, const VectorImpulses&, const double*);
+template void Anderson::step(VectorImpulses&);
 
 }  // namespace dem2d

@@ -23,16 +23,50 @@
 
 namespace dem2d {
 
+// The impulses Anderson works on, behind two adapters: the stepper's contact table (a
+// change is pushed into the bodies) and local-solve's plain vector r (u = W r + q).
+struct TableImpulses {
+  std::vector<Contact>& c;
+  Body* b;
+  double mu;
+  std::size_t size() const { return c.size(); }
+  double rn(std::size_t a) const { return c[a].rn; }
+  double rt(std::size_t a) const { return c[a].rt; }
+  double friction(std::size_t) const { return mu; }
+  void set(std::size_t a, double pn, double pt) {
+    push_impulse(c[a], b, pn - c[a].rn, pt - c[a].rt);
+    c[a].rn = pn;
+    c[a].rt = pt;
+  }
+};
+struct VectorImpulses {
+  std::vector<double>& r;    // 2 per contact, [n, t]
+  const std::vector<double>& mu;
+  std::size_t size() const { return mu.size(); }
+  double rn(std::size_t a) const { return r[2 * a]; }
+  double rt(std::size_t a) const { return r[2 * a + 1]; }
+  double friction(std::size_t a) const { return mu[a]; }
+  void set(std::size_t a, double pn, double pt) {
+    r[2 * a] = pn;
+    r[2 * a + 1] = pt;
+  }
+};
+
 class Anderson {
  public:
   static constexpr int kMaxMemory = 16;
   static constexpr double kMaxStep = 1e3;
-  // m: memory (0 off). w: W_nn per contact (the weights). Impulses start from `c`.
-  void start(int m, const std::vector<Contact>& c, const double* wn);
+  // Steps every kPeriod sweeps (on the two-sweep map): half the cost for about the same
+  // sweeps (pressure twin: 8.8 s against 12.1 s every sweep; plain Gauss-Seidel 31 s).
+  static constexpr int kPeriod = 2;
+  // m: memory (0 off). wn: W_nn per contact (the weights). x: the starting impulses.
+  template <class Imp>
+  void start(int m, const Imp& x, const double* wn);
   bool on() const { return m_ > 0; }
-  // After a sweep: c holds G(x). Replaces the impulses by the accelerated iterate and
-  // updates the body velocities by the change (v += M^-1 H^T dr).
-  void step(std::vector<Contact>& c, Body* b, double mu);
+  // After a sweep: x holds G(x). Replaces the impulses by the accelerated iterate
+  // (through x.set, which keeps the velocities consistent).
+  template <class Imp>
+  void step(Imp& x);
 
  private:
   int m_ = 0, count_ = 0, head_ = 0;

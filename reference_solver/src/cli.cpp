@@ -31,7 +31,7 @@ int usage() {
       "       dem2d tile GRAINS.csv --copies K --width W --out OUT.csv [--scene-out S.toml]\n"
       "       dem2d bench-step SCENE.toml [--set ...] [--steps N] [--warmup M] [--sweeps K]\n"
       "       dem2d local-solve PROBLEM.dat [--tolerance T] [--max-iterations N] [--gamma G]\n"
-      "                  [--local-iterations L] [--out R.csv]\n"
+      "                  [--local-iterations L] [--anderson M] [--out R.csv]\n"
       "       dem2d --version\n"
       "exit status: 0 ok, 2 bad input, 3 unstable / not converged (run), not at rest (pack),\n"
       "             tolerance not reached (local-solve)\n";

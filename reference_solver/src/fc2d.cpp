@@ -1,5 +1,7 @@
 #include "fc2d.hpp"
 
+#include "anderson.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -300,7 +302,13 @@ LocalSolveResult local_solve(const Fc2dProblem& p, const LocalSolveOptions& o) {
     d[a] = {w[0], w[1], w[2], w[3]};
     gam[a] = w[0] > 0 ? o.gamma / w[0] : 0.0;
   }
+  Anderson aa;
+  VectorImpulses imp{res.r, p.mu};
+  std::vector<double> wn(nc);
+  for (int a = 0; a < nc; ++a) wn[a] = d[a][0];
+  if (o.anderson > 0) aa.start(o.anderson, imp, wn.data());
   for (int k = 1; k <= o.max_iterations; ++k) {
+    if (k > 1 && aa.on() && (k - 1) % Anderson::kPeriod == 0) aa.step(imp);
     double sd = 0, sr = 0;
     for (int a = 0; a < nc; ++a) {
       double un, ut;
@@ -353,6 +361,7 @@ int local_solve_command(const std::vector<std::string>& a) {
       else if (a[k] == "--max-iterations") o.max_iterations = std::stoi(val());
       else if (a[k] == "--gamma") o.gamma = std::stod(val());
       else if (a[k] == "--local-iterations") o.local_iterations = std::stoi(val());
+      else if (a[k] == "--anderson") o.anderson = std::stoi(val());
       else if (a[k] == "--out") out = val();
       else if (!a[k].empty() && a[k][0] == '-') throw std::invalid_argument("unknown option " + a[k]);
       else problem = a[k];

@@ -31,6 +31,7 @@ struct LocalSolveOptions {
   int max_iterations = 10000;
   double gamma = 0.5;
   int local_iterations = 1;
+  int anderson = 0;  // Anderson memory (anderson.hpp), as engine.reference.anderson_memory
 };
 struct LocalSolveResult {
   int iterations = 0;

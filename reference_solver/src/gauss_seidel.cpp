@@ -11,9 +11,6 @@ namespace dem2d {
 
 namespace {
 constexpr std::size_t kStreams = 4;
-// Anderson steps every kAndersonPeriod sweeps (on the two-sweep map): half its cost for
-// about the same sweeps (pressure twin: 8.8 s against 12.1 s every sweep; plain 31 s).
-constexpr int kAndersonPeriod = 2;
 
 // One contact: local bipotential solve, then the impulse increment pushed into the bodies.
 template <bool Sums>
@@ -140,11 +137,12 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
   const int window = o.fixed_sweeps ? 0 : o.jam_window;
   double res_prev = -1, imp_prev = -1, imp_prev2 = -1;
   Anderson aa;
-  if (o.anderson > 0 && o.wn) aa.start(o.anderson, c, o.wn);
+  TableImpulses imp{c, b, o.mu};
+  if (o.anderson > 0 && o.wn) aa.start(o.anderson, imp, o.wn);
   for (int k = 1; k <= o.max_iterations; ++k) {
     double d2, r2;
     // The last sweep's result, accelerated, is where this sweep starts (after its checks).
-    if (k > 1 && aa.on() && (k - 1) % kAndersonPeriod == 0) aa.step(c, b, o.mu);
+    if (k > 1 && aa.on() && (k - 1) % Anderson::kPeriod == 0) aa.step(imp);
     // The change is measured on the first sweep and then every 4th: it costs a pass over
     // the bodies, and a converging solve takes many sweeps anyway.
     // The last sweep too, so that the verdict at the cap describes the returned state.
