@@ -11,7 +11,11 @@ engines that fall near it (YADE oedometer32: 0.73 ms; reference dt 1.25e-6..5e-6
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .. import schema
 from ..paths import REPO
+
+# The stepper's default Anderson memory (0 is plain Gauss-Seidel).
+DEFAULT_ANDERSON = schema.load().keys["engine.reference.anderson_memory"].default
 
 BENCH = REPO / "bench"
 PRESSURE = REPO / "scenes" / "oedometer32_pressure.toml"
@@ -52,7 +56,7 @@ class Plan:
     ref_dt: tuple = ()
     ref_tol: tuple = ()
     ref_gamma: tuple = ()
-    ref_anderson: tuple = (3, 0)     # Anderson memory: the schema's default, plain Gauss-Seidel
+    ref_anderson: tuple = (DEFAULT_ANDERSON, 0)   # the default solver, plain Gauss-Seidel
     yade_laws: tuple = ()
     yade_young: tuple = ()
     yade_dt_safety: tuple = ()

@@ -65,7 +65,7 @@ def _exact(prob, meta, scene, step, what):
         why = f"{prob.contacts} contacts > {EXACT_MAX} (dense pivoting)"
     if why is not None:
         return {**row, "note": why}
-    res = siconos_peer._siconos_solve("lexicolemke", prob, None, 1e-10, 0)
+    res = siconos_peer.siconos_solve("lexicolemke", prob, None, 1e-10, 0)
     r = np.asarray(res["r"])
     u = prob.W @ r + prob.q
     sel = [k for k, (i, j) in enumerate(meta["pairs"]) if j == -4]

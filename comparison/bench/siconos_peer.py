@@ -31,12 +31,12 @@ from pathlib import Path
 import numpy as np
 
 from . import fc2d, localsolve, packings
-from .config import SCENES
+from .config import DEFAULT_ANDERSON, SCENES
 
 ENV = "SICONOS_FC2D_DATA"
 # dem2d's local-solve variants: plain Gauss-Seidel (the paper's) and with the default
 # Anderson memory of the stepper (scenes/schema.toml engine.reference.anderson_memory).
-DEM2D = {"dem2d": None, "dem2d anderson": 3}
+DEM2D = {"dem2d": None, "dem2d anderson": DEFAULT_ANDERSON}
 LEMKE_MAX = 100
 BUDGET_S = 60.0          # local-solve's process timeout is derived from it
 PATTERNS = ("fc2d_*.dat", "FrictionContactProblem*.dat", "FC2D_SliderCrank*.dat")
@@ -74,7 +74,7 @@ def _macro(prob, r, meta):
     return out
 
 
-def _siconos_solve(kind, prob, sic_sbm, tol, max_iter):
+def siconos_solve(kind, prob, sic_sbm, tol, max_iter):
     import siconos.numerics as sn
     n = 2 * prob.contacts
     r, u = np.zeros(n), np.zeros(n)
@@ -111,7 +111,7 @@ def _dem2d_solve(path, tol, max_iter, rfile, anderson=None):
 def _solver_call(solver, path, prob, sic_sbm, tol, cap, rfile):
     if solver in DEM2D:
         return _dem2d_solve(path, tol, cap, rfile, DEM2D[solver])
-    return _siconos_solve(solver, prob, sic_sbm, tol, cap)
+    return siconos_solve(solver, prob, sic_sbm, tol, cap)
 
 
 def _calibrated_cap(solver, path, prob, sic_sbm, rfile, budget):

@@ -15,14 +15,12 @@ the window are drawn but kept off the fronts.
 """
 import math
 
-from .. import schema
 from . import error, pareto, truth
-from .config import SCENES
+from .config import DEFAULT_ANDERSON, SCENES
 from .context import slug
 from .timing import Point
 
 LEVELS = (0.1, 0.01, 0.001)
-DEFAULT_ANDERSON = schema.load().keys["engine.reference.anderson_memory"].default
 USABLE = ("ok", "not_converged")
 
 
