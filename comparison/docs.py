@@ -1,6 +1,7 @@
 """Generates the key table of scenes/README.md from scenes/schema.toml."""
 from . import schema as sch
 from .errors import show
+from .scene import when_text
 from .paths import REPO
 
 README = REPO / "scenes" / "README.md"
@@ -23,7 +24,7 @@ def _constraint(key):
     if c.get("increasing"):
         parts.append("increasing")
     if key.when:
-        parts.append(f"when {key.when['key']} = {show(key.when['equals'])}")
+        parts.append(f"when {when_text(key.when)}")
     return "; ".join(parts)
 
 

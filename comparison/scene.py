@@ -151,7 +151,16 @@ def _applies(schema, raw, key, seen=()):
     if not key.when or key.path in seen:
         return True
     cond = _resolve(schema, raw, key.when["key"], seen + (key.path,))
+    if "in" in key.when:
+        return cond in key.when["in"]
     return cond == key.when["equals"]
+
+
+def when_text(when):
+    """`piston.control = "velocity"` or `piston.control in ["velocity", "press"]`."""
+    if "in" in when:
+        return f"{when['key']} in [{', '.join(show(x) for x in when['in'])}]"
+    return f"{when['key']} = {show(when['equals'])}"
 
 
 def validate_raw(raw, file, origins=(), schema=None):
@@ -183,9 +192,8 @@ def validate_raw(raw, file, origins=(), schema=None):
             continue
         if key.when and not _applies(schema, raw, key):
             if given:
-                cond = key.when
                 warnings.append(f"{SceneError(file, key.path, '')}ignored: applies only when "
-                                f"{cond['key']} = {show(cond['equals'])}")
+                                f"{when_text(key.when)}")
             continue
         if given:
             values[key.path] = value

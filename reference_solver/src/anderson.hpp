@@ -28,11 +28,10 @@ namespace dem2d {
 struct TableImpulses {
   std::vector<Contact>& c;
   Body* b;
-  double mu;
   std::size_t size() const { return c.size(); }
   double rn(std::size_t a) const { return c[a].rn; }
   double rt(std::size_t a) const { return c[a].rt; }
-  double friction(std::size_t) const { return mu; }
+  double friction(std::size_t a) const { return c[a].mu; }
   void set(std::size_t a, double pn, double pt) {
     push_impulse(c[a], b, pn - c[a].rn, pt - c[a].rt);
     c[a].rn = pn;

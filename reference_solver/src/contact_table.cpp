@@ -14,8 +14,8 @@ namespace {
 constexpr std::uint64_t kWallKey = 0xfffffff0u;
 
 void push(ContactTable& t, std::uint64_t key, int i, int j, double nx, double ny, double ri,
-          double rj, double gap, double px, double py) {
-  t.c.push_back(Contact{i, j, nx, ny, ri, rj, 0, 0, 0, 0});
+          double rj, double gap, double px, double py, double mu) {
+  t.c.push_back(Contact{i, j, nx, ny, ri, rj, 0, 0, 0, 0, mu});
   t.key.push_back(key);
   t.gap.push_back(gap);
   t.px.push_back(px);
@@ -52,7 +52,7 @@ DetectStats detect_contacts(const World& w, double alert, double reach, CellGrid
       // Contact point in the middle of the gap (or overlap): lever arms r + g/2.
       double li = ri + 0.5 * g, lj = rj + 0.5 * g;
       push(t, hi | static_cast<std::uint64_t>(w.id[j]), static_cast<int>(i), j, nx, ny, li, lj,
-           g, xi + li * nx, yi + li * ny);
+           g, xi + li * nx, yi + li * ny, w.mu);
     }
     // Walls in id order -1, -2, -3, -4; n points from the grain to the wall.
     const double lim = alert * ri + reach;
@@ -60,16 +60,16 @@ DetectStats detect_contacts(const World& w, double alert, double reach, CellGrid
     double g;
     if ((g = yi - ri) <= lim)
       push(t, hi | (kWallKey + kFloor), static_cast<int>(i), wb + kFloor, 0, -1, ri + g, 0, g,
-           xi, 0.0);
+           xi, 0.0, w.wall_mu);
     if ((g = xi - ri) <= lim)
       push(t, hi | (kWallKey + kLeft), static_cast<int>(i), wb + kLeft, -1, 0, ri + g, 0, g, 0.0,
-           yi);
+           yi, w.wall_mu);
     if ((g = w.width - xi - ri) <= lim)
       push(t, hi | (kWallKey + kRight), static_cast<int>(i), wb + kRight, 1, 0, ri + g, 0, g,
-           w.width, yi);
+           w.width, yi, w.wall_mu);
     if (w.has_piston && (g = w.piston_y - yi - ri) <= lim)
       push(t, hi | (kWallKey + kPiston), static_cast<int>(i), wb + kPiston, 0, 1, ri + g, 0, g,
-           xi, w.piston_y);
+           xi, w.piston_y, w.wall_mu);
   }
   t.id_limit = w.next_id;
   // Warm start: both tables are sorted by key, so one merge pass finds persisting pairs.

@@ -18,6 +18,7 @@ struct Contact {
   double gamma;       // bipotential step, gamma_rel / W_nn
   double shift;       // max(g~, 0) / h: the rate at which the predicted gap may close
   double rn, rt;      // impulses on j (on i: the opposite), N s
+  double mu;          // Coulomb friction of the pair (grain-grain or grain-wall)
 };
 
 // Applies the impulse increment (dn, dt), in the contact's [n, t], to j and its opposite

@@ -45,8 +45,7 @@ void contact_jacobians(const Contact& c, Jac& ji, Jac& jj) {
 
 }  // namespace
 
-void write_fc2d(const std::string& path, const World& w, const ContactTable& t, double mu,
-                double w_ref) {
+void write_fc2d(const std::string& path, const World& w, const ContactTable& t, double w_ref) {
   // Active set: contacts that free motion closes (q_n <= 0) or that carried an impulse at
   // the end of the last step (warm start). The others are open and stay out, as in a
   // Siconos problem built from predicted gaps.
@@ -114,7 +113,7 @@ void write_fc2d(const std::string& path, const World& w, const ContactTable& t, 
   for (int k = 0; k < nc; ++k)
     std::fprintf(f, "%32.24e %32.24e ", t.qn[active[k]], t.qt[active[k]]);
   std::fprintf(f, "\n");
-  for (int k = 0; k < nc; ++k) std::fprintf(f, "%32.24e ", mu);
+  for (int k = 0; k < nc; ++k) std::fprintf(f, "%32.24e ", t.c[active[k]].mu);
   std::fprintf(f, "\n");
   std::fclose(f);
   // Sidecar: what the numbers mean and the start impulses (the stepper's warm start).

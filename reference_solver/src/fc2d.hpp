@@ -22,8 +22,7 @@ struct Fc2dProblem {
 
 // Writes the step's problem (impulses scaled by w_ref: W/w_ref, q) in the SBM storage,
 // full precision. `r0` are the impulses the stepper started from (scaled the same way).
-void write_fc2d(const std::string& path, const World& w, const ContactTable& t, double mu,
-                double w_ref);
+void write_fc2d(const std::string& path, const World& w, const ContactTable& t, double w_ref);
 Fc2dProblem read_fc2d(const std::string& path);  // dense, SBM or sparse (CSC/triplet) W
 
 struct LocalSolveOptions {

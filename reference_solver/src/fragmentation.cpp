@@ -47,7 +47,8 @@ std::vector<Breakage> fragment(World& w, const FragmentationParams& p) {
   std::vector<char> keep(n, 1);
   std::vector<std::size_t> failing;
   for (std::size_t i = 0; i < n; ++i) {
-    if (w.generation[i] >= p.max_generation) continue;
+    if (p.max_generation > 0 && w.generation[i] >= p.max_generation) continue;
+    if (w.r[i] < p.min_radius) continue;
     double s1, s2, phi1;
     principal(w.sxx[i], w.syy[i], w.sxy[i], s1, s2, phi1);
     if (coulomb_mohr_fails(s1, s2, p.sigma_t, p.sigma_c)) failing.push_back(i);

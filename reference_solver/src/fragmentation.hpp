@@ -17,7 +17,8 @@ namespace dem2d {
 struct FragmentationParams {
   bool enabled = false;
   double sigma_t = 0, sigma_c = 0;
-  int max_generation = 1;
+  int max_generation = 0;   // 0: no cap
+  double min_radius = 0;    // comminution limit: smaller grains do not break
   bool conserve_mass = false;  // "conserve": density scaled so the parent's mass is kept
   std::vector<Fragment> pattern;
 };

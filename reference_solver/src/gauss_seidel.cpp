@@ -14,8 +14,9 @@ constexpr std::size_t kStreams = 4;
 
 // One contact: local bipotential solve, then the impulse increment pushed into the bodies.
 template <bool Sums>
-inline void solve_contact(Contact& c, Body* b, double mu, int local_iterations, double wn,
-                          double wt, double& sd, double& sr) {
+inline void solve_contact(Contact& c, Body* b, int local_iterations, double wn, double wt,
+                          double& sd, double& sr) {
+  const double mu = c.mu;
   Body& bi = b[c.i];
   Body& bj = b[c.j];
   const double tx = -c.ny, ty = c.nx;
@@ -42,7 +43,7 @@ inline void solve_contact(Contact& c, Body* b, double mu, int local_iterations, 
 }
 
 template <bool Sums>
-void sweep(std::vector<Contact>& cs, Body* b, double mu, int local_iterations, const double* wn,
+void sweep(std::vector<Contact>& cs, Body* b, int local_iterations, const double* wn,
            const double* wt, double& d2, double& r2) {
   double sd = 0, sr = 0;
   const std::size_t n = cs.size();
@@ -56,7 +57,7 @@ void sweep(std::vector<Contact>& cs, Body* b, double mu, int local_iterations, c
   const std::size_t S = n >= 256 ? kStreams : 1, m = n / S;
   const bool local = local_iterations > 1 && wn && wt;
   auto solve = [&](std::size_t k) {
-    solve_contact<Sums>(cs[k], b, mu, local ? local_iterations : 1, local ? wn[k] : 0.0,
+    solve_contact<Sums>(cs[k], b, local ? local_iterations : 1, local ? wn[k] : 0.0,
                         local ? wt[k] : 0.0, sd, sr);
   };
   for (std::size_t k = 0; k < m; ++k)
@@ -67,16 +68,16 @@ void sweep(std::vector<Contact>& cs, Body* b, double mu, int local_iterations, c
 }
 }  // namespace
 
-void gs_sweep(std::vector<Contact>& cs, Body* b, double mu, int local_iterations,
-              const double* wn, const double* wt, double& d2, double& r2, bool sums) {
+void gs_sweep(std::vector<Contact>& cs, Body* b, int local_iterations, const double* wn,
+              const double* wt, double& d2, double& r2, bool sums) {
   if (sums)
-    sweep<true>(cs, b, mu, local_iterations, wn, wt, d2, r2);
+    sweep<true>(cs, b, local_iterations, wn, wt, d2, r2);
   else
-    sweep<false>(cs, b, mu, local_iterations, wn, wt, d2, r2);
+    sweep<false>(cs, b, local_iterations, wn, wt, d2, r2);
 }
 
-double contact_residual(const std::vector<Contact>& cs, const Body* b, double mu, double rho,
-                        double qnorm, const double* qn, const double* qt) {
+double contact_residual(const std::vector<Contact>& cs, const Body* b, double rho, double qnorm,
+                        const double* qn, const double* qt) {
   double se = 0, sc = 0, su = 0, sr = 0;
   for (std::size_t a = 0; a < cs.size(); ++a) {
     const Contact& c = cs[a];
@@ -87,7 +88,7 @@ double contact_residual(const std::vector<Contact>& cs, const Body* b, double mu
     const double un = dvx * c.nx + dvy * c.ny + c.shift;
     const double ut = dvx * tx + dvy * ty - c.rj * bj.w - c.ri * bi.w;
     double pn, pt;
-    project_cone(c.rn - rho * (un + mu * std::fabs(ut)), c.rt - rho * ut, mu, pn, pt);
+    project_cone(c.rn - rho * (un + c.mu * std::fabs(ut)), c.rt - rho * ut, c.mu, pn, pt);
     const double en = (c.rn - pn) / rho, et = (c.rt - pt) / rho;
     se += en * en + et * et;
     if (un < 0) sc += un * un;
@@ -137,7 +138,7 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
   const int window = o.fixed_sweeps ? 0 : o.jam_window;
   double res_prev = -1, imp_prev = -1, imp_prev2 = -1;
   Anderson aa;
-  TableImpulses imp{c, b, o.mu};
+  TableImpulses imp{c, b};
   if (o.anderson > 0 && o.wn) aa.start(o.anderson, imp, o.wn);
   for (int k = 1; k <= o.max_iterations; ++k) {
     double d2, r2;
@@ -153,7 +154,7 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
     // look at them; a NaN stays a NaN until then.
     const bool sums = measure || jam_check || k == half || k == o.max_iterations;
     if (measure) std::copy(b, b + nb, prev.begin());
-    gs_sweep(c, b, o.mu, o.local_iterations, o.wn, o.wt, d2, r2, sums);
+    gs_sweep(c, b, o.local_iterations, o.wn, o.wt, d2, r2, sums);
     res.iterations = k;
     if (!sums) continue;
     if (!std::isfinite(d2) || !std::isfinite(r2)) {
@@ -164,7 +165,7 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
     if (k == half) res.impulse_half = std::sqrt(r2);
     res.impulse_end = std::sqrt(r2);
     if (jam_check) {
-      const double rr = contact_residual(c, b, o.mu, o.rho, o.qnorm, o.qn, o.qt), imp = std::sqrt(r2);
+      const double rr = contact_residual(c, b, o.rho, o.qnorm, o.qn, o.qt), imp = std::sqrt(r2);
       if (res_prev >= 0 && imp_prev2 >= 0 && rr > kJamResidual && rr > 0.9 * res_prev &&
           imp - imp_prev > 0 &&
           imp - imp_prev > 0.9 * (imp_prev - imp_prev2)) {
@@ -182,11 +183,11 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
     res.change = tw > 0 ? std::sqrt(dw / tw) : (dw > 0 ? INFINITY : 0.0);
     if (o.trace)
       std::fprintf(stderr, "sweep %d change %.3e residual %.3e |r| %.6e |r|_W %.6e dr %.3e\n", k,
-                   res.change, contact_residual(c, b, o.mu, o.rho, o.qnorm, o.qn, o.qt), std::sqrt(r2),
+                   res.change, contact_residual(c, b, o.rho, o.qnorm, o.qn, o.qt), std::sqrt(r2),
                    std::sqrt(tw), std::sqrt(d2 / r2));
     // The residual costs one more pass: check it only once the impulses have settled.
     if (res.change <= o.tolerance) {
-      res.residual = contact_residual(c, b, o.mu, o.rho, o.qnorm, o.qn, o.qt);
+      res.residual = contact_residual(c, b, o.rho, o.qnorm, o.qn, o.qt);
       if (res.residual <= o.tolerance) {
         res.converged = true;
         return res;
@@ -194,7 +195,7 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
     }
   }
   if (!o.fixed_sweeps) {
-    res.residual = contact_residual(c, b, o.mu, o.rho, o.qnorm, o.qn, o.qt);
+    res.residual = contact_residual(c, b, o.rho, o.qnorm, o.qn, o.qt);
     res.converged = res.change <= o.tolerance && res.residual <= o.tolerance;
     if (!std::isfinite(res.residual)) res.finite = false;
   }

@@ -15,7 +15,6 @@ struct SolveOptions {
   double tolerance = 1e-6;
   int max_iterations = 2000;
   int local_iterations = 1;
-  double mu = 0.0;
   double rho = 1.0;        // residual scale: impulses are measured as rho^-1 r (velocity units)
   double qnorm = 0.0;      // ||q|| of the step's local problem (velocity units, no shift)
   const double* qn = nullptr;  // free local velocities (shift included), one per contact
@@ -51,8 +50,8 @@ struct SolveResult {
 };
 
 // One sweep; with `sums`, returns sum |dr|^2 and sum |r|^2 through the references.
-void gs_sweep(std::vector<Contact>& c, Body* b, double mu, int local_iterations,
-              const double* wn, const double* wt, double& d2, double& r2, bool sums = true);
+void gs_sweep(std::vector<Contact>& c, Body* b, int local_iterations, const double* wn,
+              const double* wt, double& d2, double& r2, bool sums = true);
 
 // The normalised residual of the local problem at the current impulses and velocities:
 //   ||r - P_K(r - rho u^)|| / rho  /  max(||q||, ||W r||, ||u||),   rho = 1 / w_ref,
@@ -69,8 +68,8 @@ void gs_sweep(std::vector<Contact>& c, Body* b, double mu, int local_iterations,
 // first term reads zero while the piston still penetrates at full speed. (An opening
 // contact under such an impulse would still read zero: out of reach, plain sweeps get to
 // r / (rho u) ~ 4e6 after 1e5 sweeps on a jam, and Anderson's steps are bounded.)
-double contact_residual(const std::vector<Contact>& c, const Body* b, double mu, double rho,
-                        double qnorm, const double* qn, const double* qt);
+double contact_residual(const std::vector<Contact>& c, const Body* b, double rho, double qnorm,
+                        const double* qn, const double* qt);
 
 SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nbodies,
                          const BodyMetric& metric, const SolveOptions& o);

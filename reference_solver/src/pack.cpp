@@ -162,13 +162,13 @@ PackResult make_packing(const PackOptions& o) {
   w.thickness = o.thickness;
   w.gx = 0;
   w.gy = -o.gravity;
+  w.mu = w.wall_mu = o.friction;
   for (long k = 0; k < o.n; ++k) w.add_grain(k, -1, 0, x[k], y[k], r[k], o.density, 0, 0, 0);
   w.finish_bodies();
   Parameters p;
   p.step.dt = o.dt;
   p.step.tolerance = o.tolerance;
   p.step.max_iterations = o.max_iterations;
-  p.step.mu = o.friction;
   p.step.local_iterations = 1;
   Simulation sim(std::move(w), p);
   long still = 0;

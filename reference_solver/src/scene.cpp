@@ -194,7 +194,13 @@ bool applies(const Schema& s, const Value& raw, const Key& key, std::vector<std:
     if (p == key.path) return true;
   seen.push_back(key.path);
   auto cond = resolve(s, raw, *key.when_key, seen);
-  return cond && py_equal(*cond, key.when_equals);
+  if (!cond) return false;
+  if (!key.when_in.empty()) {
+    for (auto& x : key.when_in)
+      if (py_equal(*cond, x)) return true;
+    return false;
+  }
+  return py_equal(*cond, key.when_equals);
 }
 
 std::optional<Value> resolve(const Schema& s, const Value& raw, const std::string& path,
@@ -258,7 +264,7 @@ void validate_raw(const Value& raw, const std::string& file, const Origins& orig
     if (key.when_key && !applies(s, raw, key, {})) {
       if (v)
         warnings.push_back(SceneError::format(file, key.path, "") + "ignored: applies only when " +
-                           *key.when_key + " = " + show(key.when_equals));
+                           key.when_text());
       continue;
     }
     if (v) {

@@ -24,6 +24,14 @@ std::string Key::leaf() const {
   return p == std::string::npos ? path : path.substr(p + 1);
 }
 
+std::string Key::when_text() const {
+  if (!when_key) return "";
+  if (when_in.empty()) return *when_key + " = " + show(when_equals);
+  std::string t = *when_key + " in [";
+  for (std::size_t k = 0; k < when_in.size(); ++k) t += (k ? ", " : "") + show(when_in[k]);
+  return t + "]";
+}
+
 const Key* Schema::key(const std::string& path) const {
   for (auto& k : keys)
     if (k.path == path) return &k;
@@ -96,7 +104,8 @@ Schema parse_schema(const std::string& text) {
     if (auto* v = k.find("default")) key.default_value = *v;
     if (auto* v = k.find("when")) {
       key.when_key = v->find("key")->s;
-      key.when_equals = *v->find("equals");
+      if (auto* in = v->find("in")) key.when_in = in->arr;
+      else key.when_equals = *v->find("equals");
     }
     for (const char* c : kChecks)
       if (auto* v = k.find(c)) key.checks.emplace_back(c, *v);

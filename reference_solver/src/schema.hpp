@@ -17,7 +17,9 @@ struct Key {
   bool required = false;
   std::optional<Value> default_value;
   std::optional<std::string> when_key;
-  Value when_equals;
+  Value when_equals;               // when = { key, equals }
+  std::vector<Value> when_in;      // when = { key, in = [...] } (then when_equals unused)
+  std::string when_text() const;   // 'k = "v"' or 'k in ["a", "b"]', as in messages
   std::vector<std::pair<std::string, Value>> checks;  // name -> bound, schema order irrelevant
   const Value* check(const std::string& name) const;
   std::string table() const;  // "piston" for "piston.velocity", "" at top level

@@ -16,13 +16,16 @@ Parameters parameters_from_scene(const Scene& s) {
   st.alert = s.num("engine.reference.alert");
   st.jam_window = static_cast<int>(s.integer("engine.reference.jam_window"));
   st.anderson = static_cast<int>(s.integer("engine.reference.anderson_memory"));
-  st.mu = s.num("material.friction");
   p.stop_on_not_converged = s.str("engine.reference.on_not_converged") == "stop";
   if (s.has_table("fragmentation") && s.flag("fragmentation.enabled")) {
     p.frag.enabled = true;
     p.frag.sigma_t = s.num("material.tensile_strength");
     p.frag.sigma_c = s.num("material.compressive_strength");
-    p.frag.max_generation = static_cast<int>(s.integer("fragmentation.max_generation"));
+    p.frag.max_generation =
+        s.has("fragmentation.max_generation")
+            ? static_cast<int>(s.integer("fragmentation.max_generation")) : 0;
+    p.frag.min_radius = s.num("fragmentation.min_radius");
+    p.stress_window = s.num("fragmentation.stress_window");
     p.frag.conserve_mass = s.str("fragmentation.mass") == "conserve";
     p.frag.pattern = schema().patterns.at(s.str("fragmentation.pattern"));
     p.check_interval = static_cast<int>(s.integer("fragmentation.check_interval"));
@@ -42,10 +45,14 @@ World world_from_scene(const Scene& s) {
   const auto& g = s.values.at("gravity").arr;
   w.gx = g[0].as_double();
   w.gy = g[1].as_double();
+  w.mu = s.num("material.friction");
+  w.wall_mu = s.has("material.wall_friction") ? s.num("material.wall_friction") : w.mu;
   if (s.has_table("piston")) {
     w.has_piston = true;
     w.piston_y = s.num("piston.y0");
-    w.pressure_piston = s.str("piston.control") == "pressure";
+    const std::string& control = s.str("piston.control");
+    w.pressure_piston = control == "pressure";
+    w.press = control == "press";
     if (w.pressure_piston) {
       w.piston_mass = s.num("piston.mass");
       w.pressure0 = s.num("piston.pressure0");
@@ -53,11 +60,17 @@ World world_from_scene(const Scene& s) {
     } else {
       w.piston_speed = s.num("piston.velocity");
     }
+    if (w.press) {
+      w.piston_mass = s.num("piston.mass");
+      w.press_stiffness = s.num("piston.stiffness");
+      w.crosshead_y0 = w.piston_y;
+    }
   }
   const double rho = s.num("material.density");
   for (std::size_t k = 0; k < s.radius.size(); ++k)
     w.add_grain(static_cast<std::int64_t>(k), -1, 0, s.x[k], s.y[k], s.radius[k], rho, 0, 0, 0);
   w.finish_bodies();
+  if (w.press) w.wall(kPiston).vy = -w.piston_speed;  // moving with the crosshead
   return w;
 }
 
@@ -70,22 +83,32 @@ bool Simulation::advance(StepRecord& rec) {
   const std::size_t n = world_.n();
   const ContactTable& t = stepper_.contacts();
   rec.has_piston = world_.has_piston;
+  std::array<double, kWalls> wall{};
   for (const Contact& c : t.c) {
     if (c.rn > 0) ++rec.contacts;
-    if (static_cast<std::size_t>(c.j) < n) continue;
-    const double fn = c.rn / h;
-    switch (c.j - static_cast<int>(n)) {
-      case kFloor: rec.floor_force += fn; break;
-      case kLeft: rec.left_force += fn; break;
-      case kRight: rec.right_force += fn; break;
-      default: rec.piston_force += fn; break;
-    }
+    if (static_cast<std::size_t>(c.j) >= n) wall[c.j - static_cast<int>(n)] += c.rn / h;
   }
   grain_moment_sums(world_, t, h, p_.step.theta, stepper_.w_begin(), sums_);
-  grain_stresses(world_, sums_);
+  // Stresses and wall forces as window means (stress_window.hpp): what the criterion
+  // reads and history.csv reports.
+  window_.push(world_.id, sums_, wall);
+  rec.floor_force = window_.mean_wall_force(kFloor);
+  rec.left_force = window_.mean_wall_force(kLeft);
+  rec.right_force = window_.mean_wall_force(kRight);
+  rec.piston_force = window_.mean_wall_force(kPiston);
+  grain_stresses(world_, window_.mean_sums());
   ids_at_solve_ = world_.id;
-  if (p_.has_rev) rec.rev = rev_stress(world_, sums_, p_.rev_lo, p_.rev_hi);
-  if (p_.frag.enabled && step_ % p_.check_interval == 0) rec.breakages = fragment(world_, p_.frag);
+  if (p_.has_rev) rec.rev = rev_stress(world_, window_.mean_sums(), p_.rev_lo, p_.rev_hi);
+  // No grain breaks on an unconverged solve: its impulses depend on where the solver
+  // stopped, not on the physics.
+  if (p_.frag.enabled && step_ % p_.check_interval == 0) {
+    if (rec.info.solve.converged) {
+      rec.breakages = fragment(world_, p_.frag);
+      if (!rec.breakages.empty()) window_.follow(world_.id);
+    } else {
+      rec.check_skipped = true;
+    }
+  }
   return true;
 }
 

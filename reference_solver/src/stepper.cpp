@@ -46,6 +46,11 @@ StepInfo Stepper::step(double t, bool timing) {
   const std::size_t n = w_.n();
   Body* b = w_.body.data();
   double t0 = timing ? now() : 0;
+  // The press's spring, integrated with the same theta-scheme, stiffens the piston's
+  // mass: M^ = M + theta^2 h^2 k (see stage 2); the local blocks below must see it.
+  if (w_.has_piston && w_.press)
+    b[n + kPiston].imy =
+        1.0 / (w_.piston_mass + theta * theta * h * h * w_.press_stiffness);
 
   // 1. Detection. The reach covers what the fastest pair can close in a step.
   double vmax = 0;
@@ -99,6 +104,19 @@ StepInfo Stepper::step(double t, bool timing) {
     const double p = w_.pressure0 + w_.pressure_rate * (t + theta * h);
     b[n + kPiston].vy += h * (w_.gy - p * w_.width * w_.thickness / w_.piston_mass);
   }
+  if (w_.has_piston && w_.press) {
+    // M (v+ - v) = h [(1 - theta) F^n + theta F^{n+1}] + R, F = k (y_c - y), and
+    // y^{n+1} = y^n + h ((1 - theta) v + theta v+): the theta part of F^{n+1} is
+    // -k theta h v+ (theta h), moved to the left as M^ = M + theta^2 h^2 k. Unconditionally
+    // stable for any k (LMGC90 and Siconos treat linear elements so).
+    Body& pb = b[n + kPiston];
+    const double k = w_.press_stiffness, m = w_.piston_mass;
+    const double f0 = k * (w_.crosshead_y(t) - w_.piston_y);
+    const double yc1 = w_.crosshead_y(t + h);
+    pb.vy = (m * pb.vy + h * ((1.0 - theta) * f0 +
+                              theta * k * (yc1 - w_.piston_y - h * (1.0 - theta) * pb.vy))) *
+            pb.imy;
+  }
 
   // 3. Free local velocities q, then the warm start.
   table_.qn.resize(cs.size());
@@ -128,7 +146,7 @@ StepInfo Stepper::step(double t, bool timing) {
     metric_.mI[k] = b[k].iI > 0 ? 1.0 / b[k].iI : 0.0;
   }
   if (!dump_path_.empty()) {
-    write_fc2d(dump_path_, w_, table_, p_.mu, wref);
+    write_fc2d(dump_path_, w_, table_, wref);
     dump_path_.clear();
   }
   for (const Contact& c : cs)
@@ -139,7 +157,6 @@ StepInfo Stepper::step(double t, bool timing) {
   o.tolerance = p_.tolerance;
   o.max_iterations = p_.max_iterations;
   o.local_iterations = p_.local_iterations;
-  o.mu = p_.mu;
   o.rho = 1.0 / wref;
   o.qnorm = info.qnorm;
   o.qn = table_.qn.data();
@@ -152,7 +169,7 @@ StepInfo Stepper::step(double t, bool timing) {
   // problem infeasible. Elsewhere (force-driven, fixed walls) a stagnating solve is slow,
   // not impossible, and runs to the cap (a collapse can look like a jam for a while).
   bool kinematic = false;
-  if (w_.has_piston && !w_.pressure_piston)
+  if (w_.has_piston && !w_.dynamic_piston())
     for (const Contact& c : cs) kinematic = kinematic || c.j == static_cast<int>(n) + kPiston;
   o.jam_window = kinematic ? p_.jam_window : 0;
   o.trace = std::getenv("DEM2D_TRACE") != nullptr;

@@ -18,7 +18,6 @@ struct StepParams {
   double gamma = 0.5;         // relative to 1 / W_nn of each contact's block
   int local_iterations = 1;
   double alert = 0.05;        // activation distance, fraction of the smaller radius
-  double mu = 0.2;
   bool fixed_sweeps = false;  // benchmark mode
   int jam_window = 50;  // sweeps between jam checks (0: off)
   int anderson = 0;     // Anderson memory of the sweeps (0: plain Gauss-Seidel)

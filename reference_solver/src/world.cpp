@@ -33,8 +33,9 @@ void World::finish_bodies() {
   for (int k = 0; k < kWalls; ++k) body.push_back(Body{0, 0, 0, 0, 0, 0});
   Body& p = body[n() + kPiston];
   if (has_piston) {
-    p.vy = pressure_piston ? pv : -piston_speed;
-    if (pressure_piston) p.imy = 1.0 / piston_mass;  // one vertical DOF
+    p.vy = dynamic_piston() ? pv : -piston_speed;
+    // One vertical DOF (the press's effective mass, with its spring, is set per step).
+    if (dynamic_piston()) p.imy = 1.0 / piston_mass;
   }
 }
 

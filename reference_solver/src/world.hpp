@@ -25,13 +25,18 @@ struct World {
   std::vector<Body> body;             // n grains, then the kWalls wall bodies
 
   double width = 0, thickness = 0, gx = 0, gy = 0;
-  bool has_piston = false, pressure_piston = false;
-  double piston_y = 0, piston_speed = 0;          // velocity control: downward speed
+  double mu = 0, wall_mu = 0;  // Coulomb friction grain-grain, grain-wall
+  bool has_piston = false, pressure_piston = false, press = false;
+  double piston_y = 0, piston_speed = 0;  // velocity / press: downward speed (of the crosshead)
   double piston_mass = 0, pressure0 = 0, pressure_rate = 0;
+  double press_stiffness = 0, crosshead_y0 = 0;  // press: spring force k (y_c(t) - piston_y)
   std::int64_t next_id = 0;
   long broken = 0;
 
   std::size_t n() const { return id.size(); }
+  // The piston has a velocity of its own (pressure, press), not an imposed one.
+  bool dynamic_piston() const { return has_piston && (pressure_piston || press); }
+  double crosshead_y(double t) const { return crosshead_y0 - piston_speed * t; }
   Body& wall(int k) { return body[n() + k]; }
   const Body& wall(int k) const { return body[n() + k]; }
 

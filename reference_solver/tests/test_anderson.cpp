@@ -67,8 +67,9 @@ TEST(Anderson, ResidualSeesClosingVelocityUnderHugeImpulse) {
   c.shift = 0;
   c.rn = 1e17;
   c.rt = 0;
+  c.mu = 0.2;
   Body b[2] = {{0, 0.5, 0, 1, 1, 1}, {0, 0, 0, 0, 0, 0}};  // u_n = v_j - v_i = -0.5
   const double qn = -0.5, qt = 0;
-  const double r = contact_residual(cs, b, 0.2, 1.0, 0.5, &qn, &qt);
+  const double r = contact_residual(cs, b, 1.0, 0.5, &qn, &qt);
   EXPECT_GE(r, 0.99);
 }

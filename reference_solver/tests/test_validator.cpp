@@ -59,8 +59,12 @@ TEST(Validator, Bounds) {
 
 TEST(Validator, MissingRequiredWhenApplicable) {
   EXPECT_EQ(err(kGood, {"piston.control=pressure"}),
-            "[piston] mass: missing (required, kg: Mass of the pressure-driven piston (gravity "
-            "acts on it too).)");
+            "[piston] mass: missing (required, kg: Mass of the dynamic piston (pressure: gravity "
+            "acts on it too; press: its weight is carried by the press).)");
+  EXPECT_EQ(err(kGood, {"piston.control=press", "piston.mass=0.01"}),
+            "[piston] stiffness: missing (required, N/m: Stiffness of the press between "
+            "crosshead and piston (frame and load cell). Integrated implicitly by the reference "
+            "(no step limit), explicitly by YADE (its step stays below 2 sqrt(mass/stiffness)).)");
 }
 
 TEST(Validator, Geometry) {
