@@ -58,10 +58,18 @@ regold: build
 docs:
 	$(PYTHON) -m comparison docs
 
-# Re-creates the study packing: seeded random loose packing settled under gravity by dem2d.
+# Re-creates the packings: seeded random loose packings settled under gravity by dem2d.
+# oedometer32: the paper's 32 discs of 10 mm; seed 4 is the first of seeds 1-12 whose
+# settled packing has no column of vertically stacked grains from the floor and no stack
+# of more than 3 (comparison/packing.py; seed 1, the earlier packing, had columns of 6).
+# oedometer80: the study scene's five packings, diameters 10 mm +- 20 %.
+PACK := $(DEM2D) pack --friction 0.2 --dt 1e-5 --tolerance 1e-5 --max-iterations 2000 \
+        --rest-speed 1e-5 --rest-steps 1000 --quiet
 packing: build
-	$(DEM2D) pack --n 32 --radius 0.005 --width 0.045 --seed 1 --dt 1e-5 --tolerance 1e-5 \
-	  --max-iterations 2000 --rest-speed 1e-5 --rest-steps 1000 --out scenes/oedometer32.grains.csv --quiet
+	$(PACK) --n 32 --radius 0.005 --width 0.045 --seed 4 --out scenes/oedometer32.grains.csv
+	mkdir -p scenes/packings/oedometer80
+	for s in 1 2 3 4 5; do $(PACK) --n 80 --radius 0.004 --radius-max 0.006 --width 0.09 \
+	  --seed $$s --out scenes/packings/oedometer80/seed$$s.grains.csv || exit 1; done
 
 clean:
 	rm -rf results reports bench $(BUILD)

@@ -199,7 +199,8 @@ def validate_raw(raw, file, origins=(), schema=None):
             values[key.path] = value
         elif key.default is not None:
             values[key.path] = key.default
-        elif key.required and key.table in present and not schema.tables[key.table].one_of:
+        elif key.required and key.table in present and not any(
+                key.path.rsplit(".", 1)[-1] in g for g in schema.tables[key.table].one_of):
             unit = f", {key.unit}" if key.unit else ""
             raise err(key.path, f"missing (required{unit}: {key.doc})")
 
@@ -270,6 +271,9 @@ def load_scene(path, sets=(), schema=None):
     else:
         grains = {k: np.asarray(values[f"grains.{k}"], dtype=float) for k in ("x", "y", "radius")}
         where = path
+    if "piston.gap" in values and len(grains["radius"]):
+        # the piston starts `gap` above the packing's top: its y0, as if given
+        values["piston.y0"] = float(np.max(grains["y"] + grains["radius"])) + values["piston.gap"]
     check_geometry(grains, values, schema.rules, where, inline=grains_file is None)
     return Scene(path, hashlib.sha256(data).hexdigest(), list(sets), values, present, grains,
                  grains_file, grains_sha, warnings)

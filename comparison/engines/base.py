@@ -39,6 +39,20 @@ class Engine:
     def env(self):
         return dict(os.environ)
 
+    def fingerprint(self):
+        """A string that changes whenever the engine's code does (the runner re-runs a
+        finished folder whose fingerprint differs)."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _files_sha(paths):
+        import hashlib
+        h = hashlib.sha256()
+        for p in sorted(paths):
+            h.update(str(p.name).encode())
+            h.update(p.read_bytes())
+        return h.hexdigest()
+
     def run(self, scene, out, sets=(), timeout=None, quiet=False):
         t0 = time.perf_counter()
         p = subprocess.run(self.command(Path(scene), Path(out), sets), env=self.env(),

@@ -19,5 +19,8 @@ class ReferenceEngine(Engine):
         return subprocess.run([str(DEM2D), "--version"], capture_output=True, text=True,
                               check=True).stdout.strip()
 
+    def fingerprint(self):
+        return "dem2d sha256 " + self._files_sha([DEM2D])
+
     def command(self, scene, out, sets=()):
         return [str(DEM2D), "run", str(scene), "--out", str(out), *set_args(sets)]

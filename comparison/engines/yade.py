@@ -31,5 +31,20 @@ class YadeEngine(Engine):
                            capture_output=True, text=True, check=True)
         return p.stdout.strip()
 
+    def fingerprint(self):
+        # the scripts and the run output writer they import; YADE's own version
+        code = list((REPO / "yade_scripts").glob("*.py")) + \
+            list((REPO / "comparison" / "runio").glob("*.py"))
+        return "yade " + self._files_sha(code) + " " + self._yade_version()
+
+    def _yade_version(self):
+        return _version_cached(self)
+
     def command(self, scene, out, sets=()):
         return [PYTHON, str(RUNNER), str(scene), "--out", str(out), *set_args(sets)]
+
+
+def _version_cached(eng, _cache={}):
+    if "v" not in _cache:
+        _cache["v"] = eng.version()
+    return _cache["v"]

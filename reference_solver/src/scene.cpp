@@ -19,6 +19,15 @@ namespace dem2d {
 
 namespace {
 
+// A key named by a one_of group: its table's one_of rule, not `required`, checks it.
+bool in_one_of(const Table& t, const std::string& leaf) {
+  for (auto& g : t.one_of)
+    for (auto& k : g)
+      if (k == leaf) return true;
+  return false;
+}
+
+
 const std::map<std::string, std::string> kTypeNames = {
     {"string", "a string"},     {"number", "a number"},
     {"integer", "an integer"},  {"boolean", "a boolean"},
@@ -271,7 +280,7 @@ void validate_raw(const Value& raw, const std::string& file, const Origins& orig
       values[key.path] = *v;
     } else if (key.default_value) {
       values[key.path] = *key.default_value;
-    } else if (key.required && present.count(key.table()) && s.table(key.table())->one_of.empty()) {
+    } else if (key.required && present.count(key.table()) && !in_one_of(*s.table(key.table()), key.leaf())) {
       std::string unit = key.unit.empty() ? "" : ", " + key.unit;
       c.fail(key.path, "missing (required" + unit + ": " + key.doc + ")");
     }
@@ -436,6 +445,12 @@ Scene load_scene(const std::string& path_arg, const std::vector<std::string>& se
       auto& dst = std::string(k) == "x" ? g.x : std::string(k) == "y" ? g.y : g.radius;
       for (auto& e : sc.values.at(std::string("grains.") + k).arr) dst.push_back(e.as_double());
     }
+  }
+  if (sc.has("piston.gap") && !g.radius.empty()) {
+    // The piston starts `gap` above the packing's top: its y0, as if given.
+    double top = g.y[0] + g.radius[0];
+    for (std::size_t k = 1; k < g.radius.size(); ++k) top = std::max(top, g.y[k] + g.radius[k]);
+    sc.values["piston.y0"] = Value::number(top + sc.num("piston.gap"));
   }
   check_geometry(g, sc, s.overlap_tolerance, s.wall_tolerance, where, inline_grains);
   sc.x = std::move(g.x);

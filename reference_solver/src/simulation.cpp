@@ -16,6 +16,7 @@ Parameters parameters_from_scene(const Scene& s) {
   st.alert = s.num("engine.reference.alert");
   st.jam_window = static_cast<int>(s.integer("engine.reference.jam_window"));
   st.anderson = static_cast<int>(s.integer("engine.reference.anderson_memory"));
+  p.stress_window = s.num("stress_window");
   p.stop_on_not_converged = s.str("engine.reference.on_not_converged") == "stop";
   if (s.has_table("fragmentation") && s.flag("fragmentation.enabled")) {
     p.frag.enabled = true;
@@ -25,7 +26,6 @@ Parameters parameters_from_scene(const Scene& s) {
         s.has("fragmentation.max_generation")
             ? static_cast<int>(s.integer("fragmentation.max_generation")) : 0;
     p.frag.min_radius = s.num("fragmentation.min_radius");
-    p.stress_window = s.num("fragmentation.stress_window");
     p.frag.conserve_mass = s.str("fragmentation.mass") == "conserve";
     p.frag.pattern = schema().patterns.at(s.str("fragmentation.pattern"));
     p.check_interval = static_cast<int>(s.integer("fragmentation.check_interval"));

@@ -43,7 +43,7 @@ void StressWindow::push(const std::vector<std::int64_t>& ids, const std::vector<
 }
 
 void StressWindow::update_means() {
-  const double inv = 1.0 / static_cast<double>(std::min<long>(std::max(pushes_, 1L), k_));
+  const double inv = 1.0 / static_cast<double>(k_);
   mean_.resize(sum_.size());
   for (std::size_t i = 0; i < sum_.size(); ++i)
     for (int e = 0; e < 4; ++e) mean_[i][e] = sum_[i][e] * inv;

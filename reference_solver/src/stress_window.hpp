@@ -5,8 +5,9 @@
 // A rigid impact transmits a finite impulse in one step: its force impulse/h grows
 // without bound as h -> 0, the window mean does not (impulse / tau), so the first
 // breakage converges in h. The window holds K = max(1, round(tau / h)) steps (K = 1 is
-// the stress of the step); before K steps have run it is the mean over those that have.
-// A fragment's window starts empty when it is born (its parent carried the load before).
+// the stress of the step) and always divides by K: the steps before t = 0, and those
+// before a fragment was born (its parent carried the load), count as zero. (Dividing by
+// the steps run so far would make the first step's impact impulse/h again.)
 #pragma once
 #include <array>
 #include <cstdint>

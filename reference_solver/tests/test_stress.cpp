@@ -31,6 +31,7 @@ TEST(Stress, RotationalInertiaTermAlone) {
 thickness = 0.01
 gravity = [0.0, 0.0]
 duration = 0.001
+stress_window = 0.0
 output_interval = 0.001
 [material]
 density = 1000.0

@@ -1,0 +1,213 @@
+"""The one job runner: a set of engine runs (engine x scene x overrides -> folder) on Dask.
+
+By default the runs go to a `distributed.LocalCluster` of `jobs` single-threaded worker
+processes on this machine; with `DASK_SCHEDULER=tcp://host:8786` (or `scheduler=`) they
+go to an existing cluster whose workers were started with `dask worker tcp://host:8786`
+on machines that see this repository at the same path (the engines, scenes and output
+folders are read and written there) and have its dependencies (`make deps`, `make build`).
+
+A run folder is reused when it is complete (run.json, written last by the engine) and
+its `task.json` (written by this runner after the engine returned) records the same
+engine fingerprint (the dem2d binary's SHA-256, YADE's version and the SHA-256 of
+yade_scripts), scene SHA-256, grains SHA-256 and overrides: a re-run resumes, a changed
+scene, override or engine re-runs. An interrupted sweep (Ctrl-C) cancels what has not
+started, stops what runs (the engines leave `DIR.partial`, never a complete-looking
+`DIR`), and keeps what finished. Failures are recorded per task, never dropped.
+"""
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import engines
+from .freshdir import fresh
+
+TASK_FILE = "task.json"
+
+
+@dataclass
+class Task:
+    engine: str
+    scene: Path
+    sets: tuple
+    out: Path
+    tags: dict = field(default_factory=dict)     # what the task varies (tables, reports)
+
+    @property
+    def key(self):
+        return (self.engine, str(self.scene), tuple(self.sets), str(self.out))
+
+
+@dataclass
+class Result:
+    task: Task
+    returncode: int | None        # None: did not run (cancelled, worker lost)
+    status: str                   # run.json status, or failed / bad input / cancelled
+    seconds: float
+    reused: bool = False
+    message: str = ""
+    peak_rss_kb: int = 0
+
+    @property
+    def complete(self):
+        return (self.task.out / "run.json").is_file()
+
+
+# --- identity of a run ----------------------------------------------------------------
+def _sha_file(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def identity(task):
+    """What decides whether a finished folder is this task's result."""
+    from .scene import load_scene
+    scene = load_scene(task.scene, list(task.sets))
+    return {"engine": task.engine, "fingerprint": engines.get(task.engine).fingerprint(),
+            "scene_sha256": scene.sha256, "grains_sha256": scene.grains_sha256,
+            "overrides": list(task.sets)}
+
+
+def reusable(task, ident):
+    try:
+        old = json.loads((task.out / TASK_FILE).read_text())
+    except (OSError, ValueError):
+        return False
+    return (task.out / "run.json").is_file() and old.get("identity") == ident
+
+
+# --- one task, where it runs (a Dask worker or this process) ---------------------------
+def _set_pdeathsig():
+    """The engine dies with the worker that started it (no orphan renaming a folder
+    after the sweep was stopped)."""
+    try:
+        import ctypes
+        ctypes.CDLL("libc.so.6").prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+def execute(task, ident, timeout=None):
+    """Runs one task into task.out; returns a Result (never raises for a failed run)."""
+    eng = engines.get(task.engine)
+    fresh(task.out)
+    task.out.parent.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    p = subprocess.Popen(eng.command(task.scene, task.out, task.sets), env=eng.env(),
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_set_pdeathsig)
+    try:
+        _, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        p.send_signal(signal.SIGINT)
+        try:
+            _, err = p.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            _, err = p.communicate()
+        err = f"timeout after {timeout:.0f} s\n" + (err or "")
+    rc = p.returncode
+    wall = time.perf_counter() - t0
+    status, msg = _status(task.out, rc, err)
+    if (task.out / "run.json").is_file():
+        tmp = task.out / (TASK_FILE + ".tmp")
+        tmp.write_text(json.dumps({"identity": ident, "returncode": rc, "tags": task.tags,
+                                   "seconds": wall}, indent=1, default=str))
+        tmp.replace(task.out / TASK_FILE)
+    return Result(task, rc, status, wall, message=msg)
+
+
+def _status(out, rc, err):
+    try:
+        meta = json.loads((out / "run.json").read_text())
+        return meta.get("status", "failed"), meta.get("message", "")
+    except (OSError, ValueError):
+        pass
+    tail = " ".join((err or "").strip().splitlines()[-2:])[-400:]
+    if rc == 2:
+        return "bad input", tail
+    if rc is not None and rc < 0:
+        return "interrupted", tail
+    return "failed", tail
+
+
+# --- many tasks --------------------------------------------------------------------------
+def _client(jobs, scheduler):
+    from distributed import Client, LocalCluster
+    address = scheduler or os.environ.get("DASK_SCHEDULER")
+    if address:
+        return Client(address, timeout="20s"), None
+    cluster = LocalCluster(n_workers=max(1, jobs), threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=40)
+    return Client(cluster), cluster
+
+
+def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, log=None):
+    """Runs the tasks (reusing finished ones); returns one Result per task, in order.
+
+    local=True runs them in this process one after the other (no Dask): for a single
+    task, and for the bench's timing, where a second worker would disturb the clock."""
+    from tqdm import tqdm
+    log = log or (lambda s: print(s, file=sys.stderr, flush=True))
+    results, todo = [None] * len(tasks), []
+    for k, t in enumerate(tasks):
+        ident = identity(t)
+        if reusable(t, ident):
+            meta = json.loads((t.out / "run.json").read_text())
+            results[k] = Result(t, 0 if meta.get("status") == "ok" else 3, meta.get("status"),
+                                0.0, reused=True, message=meta.get("message", ""))
+        else:
+            todo.append((k, t, ident))
+    if todo and local is None:
+        local = len(todo) == 1 or jobs <= 1 and not (scheduler or os.environ.get("DASK_SCHEDULER"))
+    bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=desc, unit="run",
+               file=sys.stderr, disable=None, dynamic_ncols=True)
+    failed = 0
+
+    def done(k, res):
+        nonlocal failed
+        results[k] = res
+        failed += res.status not in ("ok",)
+        bar.update(1)
+        bar.set_postfix_str(f"failed or flagged {failed}")
+        if not bar.disable:
+            return
+        log(f"  {res.task.engine:9s} {res.task.out}: {res.status} ({res.seconds:.1f} s)")
+
+    try:
+        if local:
+            for k, t, ident in todo:
+                done(k, execute(t, ident, timeout))
+        elif todo:
+            from distributed import as_completed
+            client, cluster = _client(jobs, scheduler)
+            try:
+                futs = {client.submit(execute, t, ident, timeout, key=f"run-{k}-{t.engine}",
+                                      pure=False): k for k, t, ident in todo}
+                for fut in as_completed(futs):
+                    k = futs[fut]
+                    try:
+                        done(k, fut.result())
+                    except Exception as e:          # worker lost, task error
+                        done(k, Result(tasks[k], None, "failed", 0.0, message=repr(e)[:400]))
+            finally:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+    except KeyboardInterrupt:
+        bar.close()
+        for k, t in enumerate(tasks):
+            if results[k] is None:
+                results[k] = Result(t, None, "cancelled", 0.0)
+        log(f"{desc}: interrupted; finished runs are kept and reused by the next run")
+        raise
+    bar.close()
+    return results
