@@ -3,18 +3,21 @@
 PYTHON ?= /usr/bin/python3
 BUILD  ?= reference_solver/build
 DEM2D  := $(BUILD)/dem2d
-SCENE  ?= scenes/oedometer32.toml
+SCENE  ?= scenes/oedometer80.toml
+MODE   ?=
 BENCH  ?= full
 JOBS   ?= 2
 
 # python3-siconos: the peer solver; a test checks that Siconos reads dem2d's problem dumps.
 DEBS       := yade python3-numpy python3-scipy python3-pandas python3-matplotlib \
-              python3-pytest python3-tqdm python3-siconos cmake g++ make \
+              python3-pytest python3-tqdm python3-siconos python3-dask python3-distributed \
+              cmake g++ make \
               libtomlplusplus-dev libgtest-dev
 
 export PYTHON
 
-.PHONY: all deps build run test ctest pytest report verify bench regold docs packing clean
+.PHONY: all deps build run test ctest pytest report verify bench regold docs packing clean \
+        convergence sensitivity
 
 all: build
 
@@ -51,6 +54,16 @@ test: build
 
 bench: build
 	$(PYTHON) -m comparison bench --mode $(BENCH)
+
+# The study's convergence in dt (reference) and in stiffness (YADE against the reference):
+# results/convergence/ and README's tables. MODE=quick: the first packing, 10 ms.
+convergence: build
+	$(PYTHON) -m comparison convergence --mode $(or $(MODE),full) --jobs $(JOBS)
+
+# The assumptions one at a time: results/sensitivity/ and README's table. MODE=quick
+# (under 10 minutes) or full.
+sensitivity: build
+	$(PYTHON) -m comparison sensitivity --mode $(or $(MODE),quick) --jobs $(JOBS)
 
 regold: build
 	$(PYTHON) -m comparison regold

@@ -50,7 +50,8 @@ def cmd_diff(a):
 
 def cmd_study(a):
     from . import study
-    return study.main(a.scene, a.set, engines=a.engine, jobs=a.jobs, timeout=a.timeout)
+    return study.main(a.scene, a.set, engines=a.engine, jobs=a.jobs, timeout=a.timeout,
+                      scheduler=a.scheduler)
 
 
 def cmd_report(a):
@@ -66,6 +67,16 @@ def cmd_verify(a):
 def cmd_regold(a):
     from . import regression
     return regression.regold(engines=a.engine, reason=a.reason, cases=a.case)
+
+
+def cmd_convergence(a):
+    from . import convergence
+    return convergence.main(kind=a.kind, mode=a.mode, jobs=a.jobs)
+
+
+def cmd_sensitivity(a):
+    from . import sensitivity
+    return sensitivity.main(mode=a.mode, jobs=a.jobs)
 
 
 def cmd_bench(a):
@@ -105,7 +116,9 @@ def parser():
     p.add_argument("--engine", action="append", choices=sorted(engines.REGISTRY),
                    help="only this engine (repeatable; default: every available one)")
     p.add_argument("--jobs", type=int, default=2, help="runs side by side (default 2)")
-    p.add_argument("--timeout", type=float, default=1800.0, help="seconds per run")
+    p.add_argument("--timeout", type=float, default=3600.0, help="seconds per run")
+    p.add_argument("--scheduler", help="address of a Dask scheduler (default: $DASK_SCHEDULER, "
+                   "else a local cluster of --jobs workers)")
     p.set_defaults(func=cmd_study)
     p = sub.add_parser("report", help="reports/<scene>/index.html from the runs in results/")
     p.add_argument("scene")
@@ -135,6 +148,17 @@ def parser():
                         "`--only page` only rebuilds the charts, summary.json and index.html")
     p.add_argument("--out", help="output folder (default bench/)")
     p.set_defaults(func=cmd_bench)
+    p = sub.add_parser("convergence", help="dt and YADE-stiffness convergence tables "
+                       "(results/convergence/, README)")
+    p.add_argument("--kind", choices=["dt", "stiffness", "all"], default="all")
+    p.add_argument("--mode", choices=["quick", "full"], default="full")
+    p.add_argument("--jobs", type=int, default=2)
+    p.set_defaults(func=cmd_convergence)
+    p = sub.add_parser("sensitivity", help="one-at-a-time sweep of the assumptions "
+                       "(results/sensitivity/, README)")
+    p.add_argument("--mode", choices=["quick", "full"], default="quick")
+    p.add_argument("--jobs", type=int, default=2)
+    p.set_defaults(func=cmd_sensitivity)
     p = sub.add_parser("docs", help="regenerate scenes/README.md's key table")
     p.add_argument("--check", action="store_true", help="only report whether it is stale")
     p.set_defaults(func=cmd_docs)

@@ -95,15 +95,18 @@ def _set_pdeathsig():
         pass
 
 
-def execute(task, ident, timeout=None):
-    """Runs one task into task.out; returns a Result (never raises for a failed run)."""
-    eng = engines.get(task.engine)
+def execute(task, ident, argv, env, timeout=None):
+    """Runs one task (the engine's argv and environment, made by its plug-in where the
+    sweep started) into task.out; returns a Result (never raises for a failed run)."""
     fresh(task.out)
     task.out.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    p = subprocess.Popen(eng.command(task.scene, task.out, task.sets), env=eng.env(),
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                         preexec_fn=_set_pdeathsig)
+    try:
+        p = subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                             text=True, preexec_fn=_set_pdeathsig)
+    except OSError as e:                       # the engine cannot start: nothing written
+        return Result(task, None, "failed", time.perf_counter() - t0,
+                      message=f"cannot start {argv[0]}: {e.strerror}")
     try:
         _, err = p.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -123,6 +126,11 @@ def execute(task, ident, timeout=None):
                                    "seconds": wall}, indent=1, default=str))
         tmp.replace(task.out / TASK_FILE)
     return Result(task, rc, status, wall, message=msg)
+
+
+def _how(task):
+    eng = engines.get(task.engine)
+    return eng.command(task.scene, task.out, task.sets), eng.env()
 
 
 def _status(out, rc, err):
@@ -185,13 +193,14 @@ def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, lo
     try:
         if local:
             for k, t, ident in todo:
-                done(k, execute(t, ident, timeout))
+                done(k, execute(t, ident, *_how(t), timeout))
         elif todo:
             from distributed import as_completed
             client, cluster = _client(jobs, scheduler)
             try:
-                futs = {client.submit(execute, t, ident, timeout, key=f"run-{k}-{t.engine}",
-                                      pure=False): k for k, t, ident in todo}
+                futs = {client.submit(execute, t, ident, *_how(t), timeout,
+                                      key=f"run-{k}-{t.engine}", pure=False): k
+                        for k, t, ident in todo}
                 for fut in as_completed(futs):
                     k = futs[fut]
                     try:

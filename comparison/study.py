@@ -1,17 +1,15 @@
-"""`study SCENE`: every available engine on the scene, side by side, then diff and report.
+"""`study SCENE`: every available engine on the scene's packings, then diffs and the report.
 
-Runs go to results/<scene name>/<engine>/, the verification scenes to
-results/verification/<scene>/<engine>/ (in the same pool of `jobs` workers, the study
-runs first), the diffs to results/<scene name>/diff_<a>_<b>.{csv,json}, the report to
-reports/<scene name>/index.html.
+A scene with an [ensemble] runs once per seed (ensemble.py): results/<scene>/seed<k>/
+<engine>/, the diff of each seed beside its runs, and the ensemble's statistics in
+results/<scene>/ensemble_{runs,summary}.csv. The verification scenes run in the same sweep
+(results/verification/<scene>/<engine>/). The sweep goes through the one job runner
+(runner.py: Dask, reuse of finished runs); the report is reports/<scene>/index.html.
 """
 import sys
-import time
-from concurrent.futures import ThreadPoolExecutor
 
-from . import diff, engines as eng_mod, verify
+from . import diff, engines as eng_mod, ensemble, runner, verify
 from .errors import SceneError
-from .freshdir import fresh
 from .paths import REPO
 from .report import build
 from .scene import load_scene
@@ -21,19 +19,22 @@ def _rel(p, root):
     return p.relative_to(root) if p.is_relative_to(root) else p
 
 
-def _run(job, timeout):
-    name, scene, out, sets = job
-    t0 = time.perf_counter()
-    fresh(out)
-    try:
-        r = eng_mod.REGISTRY[name].run(scene, out, sets, timeout=timeout, quiet=True)
-        return job, r.returncode, r.stderr, time.perf_counter() - t0
-    except Exception as e:  # timeout
-        return job, None, str(e), time.perf_counter() - t0
+def tasks(scene, sets, names, res_dir, ver_dir=None):
+    """The sweep: (seed x engine) of the scene, then the verification scenes."""
+    out = []
+    for seed, extra in ensemble.members(scene):
+        for n in names:
+            out.append(runner.Task(n, scene.path, tuple(list(sets) + extra),
+                                   ensemble.member_dir(res_dir, seed) / n,
+                                   {"scene": scene.name, "seed": seed}))
+    if ver_dir is not None:
+        out += [runner.Task(n, s, (), ver_dir / s.stem / n, {"scene": s.stem})
+                for n in names for s in verify.scenes()]
+    return out
 
 
-def main(scene_path, sets=(), engines=None, jobs=2, timeout=1800.0, with_verification=True,
-         root=REPO):
+def main(scene_path, sets=(), engines=None, jobs=2, timeout=3600.0, with_verification=True,
+         root=REPO, scheduler=None):
     """root: where results/ and reports/ go (the repository; tests use a temporary one)."""
     try:
         scene = load_scene(scene_path, sets)
@@ -43,7 +44,7 @@ def main(scene_path, sets=(), engines=None, jobs=2, timeout=1800.0, with_verific
     names = engines or list(eng_mod.REGISTRY)
     avail, code = [], 0
     for n in names:
-        why = eng_mod.REGISTRY[n].unavailable()
+        why = eng_mod.get(n).unavailable()
         if why:
             print(f"study: engine {n} unavailable: {why}", file=sys.stderr)
             code = 1
@@ -54,35 +55,43 @@ def main(scene_path, sets=(), engines=None, jobs=2, timeout=1800.0, with_verific
         return 1
     res_dir = root / "results" / scene.name
     ver_dir = root / "results" / "verification"
-    todo = [(n, scene.path, res_dir / n, list(sets)) for n in avail]
-    if with_verification:
-        todo += [(n, s, ver_dir / s.stem / n, []) for n in avail for s in verify.scenes()]
+    todo = tasks(scene, sets, avail, res_dir, ver_dir if with_verification else None)
+    n_main = len(ensemble.members(scene)) * len(avail)
     print(f"study: {len(todo)} runs ({len(avail)} engines on {scene.path.name}"
-          + (f", {len(todo) - len(avail)} verification runs" if with_verification else "")
+          f"{f' x {n_main // len(avail)} packings' if n_main > len(avail) else ''}"
+          + (f", {len(todo) - n_main} verification runs" if with_verification else "")
           + f"), {jobs} side by side")
-    with ThreadPoolExecutor(max(1, jobs)) as ex:
-        for (n, s, out, _), rc, err, wall in ex.map(lambda j: _run(j, timeout), todo):
-            what = {0: "ok", 2: "bad input", 3: "finished, unstable or not converged",
-                    None: "did not run"}.get(rc, f"exit {rc}")
-            print(f"  {n:9s} {s.name:26s} {what} ({wall:.1f} s) -> {_rel(out, root)}")
-            if rc not in (0, 3):
-                tail = err.strip().splitlines()[-3:]
-                print("\n".join("      " + ln for ln in tail), file=sys.stderr)
-                if out.parent == res_dir:
-                    code = 1
-    runs, problems = build.collect(res_dir)
-    for a, b, res in build.diffs(runs):
-        if isinstance(res, str):
-            print(f"study: {b} vs {a}: cannot compare: {res}", file=sys.stderr)
-            code = 1
-            continue
-        print("\n".join(diff.table(res)))
-        paths = diff.write(res, res_dir / f"diff_{a}_{b}")
-        print(f"written: {', '.join(str(_rel(p, root)) for p in paths)}")
+    results = runner.run(todo, jobs=jobs, scheduler=scheduler, desc="study", timeout=timeout)
+    for r in results:
+        what = {0: "ok", 2: "bad input", 3: "finished, unstable or not converged",
+                None: "did not run"}.get(r.returncode, f"exit {r.returncode}")
+        print(f"  {r.task.engine:9s} {_rel(r.task.out, root)}: {what}"
+              f"{' (reused)' if r.reused else f' ({r.seconds:.1f} s)'}")
+        if r.returncode not in (0, 3):
+            print(f"      {r.message}", file=sys.stderr)
+            if r.task in todo[:n_main]:
+                code = 1
+    for seed, _ in ensemble.members(scene):
+        d = ensemble.member_dir(res_dir, seed)
+        runs, _ = build.collect(d)
+        for a, b, res in build.diffs(runs):
+            where = f"seed {seed}: " if seed is not None else ""
+            if isinstance(res, str):
+                print(f"study: {where}{b} vs {a}: cannot compare: {res}", file=sys.stderr)
+                code = 1
+                continue
+            if seed is None or seed == ensemble.members(scene)[0][0]:
+                print("\n".join(diff.table(res)))
+            paths = diff.write(res, d / f"diff_{a}_{b}")
+            print(f"written: {', '.join(str(_rel(p, root)) for p in paths)}")
+    if scene.has("ensemble"):
+        _, summ = ensemble.write(scene, res_dir, avail)
+        print(f"ensemble: {_rel(res_dir, root)}/ensemble_summary.csv "
+              f"({len(ensemble.members(scene))} packings)")
     if with_verification:
         rows = [r for n in avail for s in verify.scenes()
                 for r in verify.evaluate(ver_dir / s.stem / n, n, s.stem)]
-        unavailable = {n: eng_mod.REGISTRY[n].unavailable() for n in names if n not in avail}
+        unavailable = {n: eng_mod.get(n).unavailable() for n in names if n not in avail}
         verify.write(rows, ver_dir, unavailable=unavailable)
         n_ok = sum(r.passed for r in rows)
         print(f"verification: {n_ok} of {len(rows)} checks pass")
@@ -94,6 +103,6 @@ def main(scene_path, sets=(), engines=None, jobs=2, timeout=1800.0, with_verific
         if n_ok != len(rows):
             code = 1
     path, runs, problems = build.build(scene, res_dir, root / "reports" / scene.name,
-                                     ver_dir=ver_dir)
+                                       ver_dir=ver_dir)
     print(f"report: {path}")
     return code

@@ -132,17 +132,19 @@ def check_disc_break(scene, run, engine):
     tb = metrics.first_breakage(run)
     if tb is None:
         nan = float("nan")
-        out.append(_mk(name, "applied force at breakage p(t_break) width T", engine, F, nan,
+        out.append(_mk(name, "applied force at breakage p(t_break - tau/2) width T", engine, F, nan,
                        "N", tol, why, "the disc never broke"))
         return out
     dt = float(run.meta.get("dt") or 0.0)
     # the criterion is checked once a step and the theta-scheme loads at mid-step: the
     # force crosses F anywhere within a step and is seen up to half a step later
     step = 2 * rate * area * dt / F
-    out.append(_mk(name, "applied force at breakage p(t_break) width T", engine, F,
-                   (p0 + rate * tb) * area, "N", tol + step + weights,
+    # it reads the mean over the stress window tau, which lags a linear ramp by tau / 2
+    lag = 0.5 * scene["stress_window"]
+    out.append(_mk(name, "applied force at breakage p(t_break - tau/2) width T", engine, F,
+                   (p0 + rate * (tb - lag)) * area, "N", tol + step + weights,
                    why + f"; + two time steps of the ramp ({step:.1e}) + weights ({weights:.1e})",
-                   f"t_break = {tb:.6g} s"))
+                   f"t_break = {tb:.6g} s, tau = {scene['stress_window']:.3g} s"))
     h = run.history
     before = h[h.time < tb].dropna(subset=["piston_force"])
     if len(before) >= 2:

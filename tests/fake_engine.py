@@ -28,6 +28,9 @@ class FakeEngine(Engine):
     def version(self):
         return f"fake {self.factor}"
 
+    def fingerprint(self):
+        return self.version()
+
     def command(self, scene, out, sets=()):
         return [PYTHON, __file__, str(scene), "--out", str(out), "--factor", str(self.factor),
                 "--name", self.name]

@@ -125,10 +125,29 @@ def test_study_never_reads_an_older_run_of_an_engine_that_fails_to_start(tmp_pat
     assert (res / "yade" / "run.json").is_file()
     broken = FakeEngine("yade", 1.1)
     broken.command = lambda scene, out, sets=(): [str(tmp_path / "no-such-binary")]
+    broken.fingerprint = lambda: "a rebuilt engine that no longer starts"  # else: reused
     monkeypatch.setitem(engines.REGISTRY, "yade", broken)
     assert study.main(sc, ["duration=0.005"], root=tmp_path, with_verification=False) == 1
     assert not (res / "yade").exists()  # the older run is gone, not reported as this one
     assert "did not run" in capsys.readouterr().out
+
+
+def test_study_reuses_finished_runs_and_reruns_what_changed(tmp_path, monkeypatch, capsys):
+    from comparison import engines, study
+    from fake_engine import FakeEngine
+    for name, f in (("reference", 1.0), ("yade", 1.1)):
+        monkeypatch.setitem(engines.REGISTRY, name, FakeEngine(name, f))
+    sc = scene_file(tmp_path)
+    study.main(sc, ["duration=0.005"], root=tmp_path, with_verification=False)
+    run_json = tmp_path / "results" / "synthetic" / "yade" / "run.json"
+    first = run_json.stat().st_mtime_ns
+    capsys.readouterr()
+    study.main(sc, ["duration=0.005"], root=tmp_path, with_verification=False)
+    assert run_json.stat().st_mtime_ns == first
+    assert capsys.readouterr().out.count("(reused)") == 2
+    study.main(sc, ["duration=0.004"], root=tmp_path, with_verification=False)   # changed
+    assert run_json.stat().st_mtime_ns != first
+    assert "(reused)" not in capsys.readouterr().out
 
 
 def test_bench_section_embeds_the_scene_chart_or_says_how_to_make_it(tmp_path):

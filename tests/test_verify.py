@@ -97,13 +97,13 @@ def _break_run(tmp_path, name, F_factor, n_frag=12, kept=None):
     F = verify.expected_break_force(s)
     area = s["box.width"] * s["thickness"]
     rate = s["piston.pressure_rate"]
-    tb = F * F_factor / area / rate
+    tb = F * F_factor / area / rate + 0.5 * s["stress_window"]   # the window lags the ramp
     m0 = 1000 * math.pi * 0.005 ** 2 * 0.01
     kept = verify.metrics.pattern_area_fraction() if kept is None else kept
     hist = []
     for t in np.arange(0, 0.012 + 1e-12, 1e-4):
         broken = t >= tb
-        pf = rate * t * area if not broken else 0.0
+        pf = rate * max(t - 0.5 * s["stress_window"], 0.0) * area if not broken else 0.0
         row = [float(t), 0.01, pf, pf / area, pf, 0.0, 0.0, 0.0, 0.0, 0.0,
                12 if broken else 1, 1, int(broken), m0 * (kept if broken else 1.0), 0.0]
         hist.append(row)
@@ -121,7 +121,7 @@ def test_disc_break_checks(tmp_path):
     rows = verify.evaluate(_break_run(tmp_path, "late", 1.01, n_frag=11, kept=0.9), "reference",
                            "disc_break")
     by = {r.check.split(" (")[0]: r for r in rows}
-    assert not by["applied force at breakage p(t_break) width T"].passed
+    assert not by["applied force at breakage p(t_break - tau/2) width T"].passed
     assert not by["fragments of the breakage"].passed
     assert not by["mass kept"].passed
 

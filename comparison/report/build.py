@@ -8,12 +8,12 @@ import math
 import sys
 from pathlib import Path
 
-from .. import diff, engines, verify
+from .. import diff, engines, ensemble, verify
 from ..errors import SceneError
 from ..paths import REPO
 from ..runio import RunFormatError, read_run
 from ..scene import load_scene
-from . import bench_section, figures
+from . import bench_section, ensemble_section, figures
 from .diagnose import findings
 from .html import esc, fmt, img, page, table
 
@@ -107,6 +107,24 @@ def headline(pairs, ver, runs):
         n_ok = sum(c["passed"] for c in ver["checks"])
         out.append(f"Verification: {n_ok} of {len(ver['checks'])} analytic checks pass.")
     return "<p class='headline'>" + " ".join(out) + "</p>"
+
+
+def ensemble_headline(summ, members):
+    """One sentence on the ensemble: how far apart the engines' means are on the quantities
+    that test contact mechanics."""
+    if not len(summ):
+        return ""
+    parts = []
+    for q in ("first_break_stress", "final_rev_syy", "k0_rev", "floor_ratio", "breakages"):
+        sub = summ[(summ["quantity"] == q)]
+        if len(sub) < 2:
+            continue
+        d = sub.iloc[1]["rel_diff"]
+        parts.append(f"{ensemble.DESCRIBE[q][0]} {fmt(d, '%', 2)}")
+    if not parts:
+        return ""
+    return (f"<p class='headline'>Over {len(members)} packings, the engines' ensemble means "
+            f"differ by: " + "; ".join(esc(p) for p in parts) + ".</p>")
 
 
 def verdict(pairs, ver, runs, problems):
@@ -269,12 +287,25 @@ def verification_section(ver):
 
 
 def build(scene, results, out, ver_dir=verify.OUT):
-    runs, problems = collect(results)
+    """The page; for a scene with an [ensemble] the detailed sections show its first
+    packing and the Ensemble section all of them."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    members = ensemble.members(scene) if scene is not None else [(None, [])]
+    first = ensemble.member_dir(results, members[0][0])
+    runs, problems = collect(first)
     pairs = diffs(runs)
     ver = verify.read(ver_dir)
     snaps = sorted({t for r in runs.values() for t in r.snapshots})
     width = scene["box.width"] if scene is not None else 0.05
     body = [headline(pairs, ver, runs), verdict(pairs, ver, runs, problems)]
+    if len(members) > 1:
+        html, _, summ = ensemble_section.section(scene, results, list(runs) or
+                                                 list(engines.REGISTRY), out)
+        body[0] = ensemble_headline(summ, members) + body[0]
+        body.append("<h2>Ensemble</h2>" + html)
+        body.append(f"<p class='caption'>The sections below show the first packing (seed "
+                    f"{members[0][0]}).</p>")
     body.append("<h2>Stress history</h2>" + img(figures.stress_history(runs), "stress history")
                 + "<p class='caption'>Solid: piston stress (force of the grains on the piston "
                   "over width × thickness). Dashed: −σyy averaged over the REV band (the "
@@ -309,8 +340,6 @@ def build(scene, results, out, ver_dir=verify.OUT):
     sub = (f"Scene <code>{esc(scene.path if scene is not None else '?')}</code> · "
            f"runs from <code>{esc(results)}</code> · {esc(', '.join(runs) or 'no runs')} · "
            f"written {when}")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     (out / "index.html").write_text(page(f"{name}: engines compared", sub, "\n".join(body)))
     return out / "index.html", runs, problems
 

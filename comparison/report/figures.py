@@ -265,3 +265,71 @@ def solver_health(runs):
         ax.grid(alpha=0.3)
     fig.tight_layout()
     return _png(fig)
+
+
+def _on_grid(curves, col, grid):
+    """Each run's column interpolated onto the displacement grid (NaN outside its range)."""
+    out = []
+    for c in curves:
+        x = np.maximum.accumulate(np.nan_to_num(c["displacement"].to_numpy(float), nan=-np.inf))
+        y = c[col].to_numpy(float)
+        ok = np.isfinite(x) & np.isfinite(y)
+        if ok.sum() < 2:
+            out.append(np.full(len(grid), np.nan))
+            continue
+        xs, ys = x[ok], y[ok]
+        keep = np.r_[np.diff(xs) > 0, True]
+        xs, ys = xs[keep], ys[keep]
+        v = np.interp(grid, xs, ys)
+        v[(grid < xs[0]) | (grid > xs[-1])] = np.nan
+        out.append(v)
+    return np.array(out)
+
+
+ENSEMBLE_PANELS = (
+    ("piston_stress", 1e-6, "piston stress (MPa)"),
+    ("rev_syy", -1e-6, "−σyy REV (MPa)"),
+    ("breakages", 1.0, "breakages"),
+    ("k0_rev", 1.0, "K0 in the REV (σxx/σyy)"),
+    ("k0_wall", 1.0, "K0 on the walls"),
+    ("floor_ratio", 1.0, "floor / piston force"),
+)
+
+
+def ensemble_curves(members, panels=ENSEMBLE_PANELS):
+    """members: {engine: [quantities.curves DataFrame per seed]}. Per panel and engine the
+    mean over the seeds against piston displacement (line), ± one standard deviation
+    (band), each seed thin."""
+    n = len(panels)
+    cols = 3
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(15, 4.2 * rows), squeeze=False)
+    dmax = max((float(np.nanmax(c["displacement"])) for cs in members.values() for c in cs
+                if np.isfinite(c["displacement"]).any()), default=0.0)
+    if not dmax > 0:
+        plt.close(fig)
+        return None
+    grid = np.linspace(0.0, dmax, 400)
+    for ax, (col, scale, label) in zip(axes.ravel(), panels):
+        for k, (eng, cs) in enumerate(members.items()):
+            if not cs:
+                continue
+            c = color(eng, k)
+            v = scale * _on_grid(cs, col, grid)
+            for row in v:
+                ax.plot(1e3 * grid, row, color=c, lw=0.5, alpha=0.35)
+            with np.errstate(all="ignore"):
+                m = np.nanmean(v, axis=0)
+                s = np.nanstd(v, axis=0)
+            ax.plot(1e3 * grid, m, color=c, lw=2, label=f"{eng} (mean of {len(cs)})")
+            ax.fill_between(1e3 * grid, m - s, m + s, color=c, alpha=0.18, lw=0)
+        ax.set_xlabel("piston displacement (mm)")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        if col.startswith(("k0", "floor")):
+            ax.set_ylim(0, 1.6)
+    axes.ravel()[0].legend(fontsize=9)
+    for ax in axes.ravel()[n:]:
+        ax.axis("off")
+    fig.tight_layout()
+    return _png(fig)
