@@ -150,6 +150,8 @@ void Anderson::step(Imp& c) {
 }
 
 template void Anderson::start(int, const TableImpulses&, const double*);
+template void Anderson::start(int, const ViewImpulses&, const double*);
+template void Anderson::step(ViewImpulses&);
 template void Anderson::step(TableImpulses&);
 template void Anderson::start(int, const VectorImpulses&, const double*);
 template void Anderson::step(VectorImpulses&);

@@ -6,6 +6,8 @@
 
 #include "anderson.hpp"
 #include "bipotential.hpp"
+#include "contact_kernel.hpp"
+#include "contact_view.hpp"
 
 namespace dem2d {
 
@@ -120,15 +122,64 @@ void w_norms(const Body* b, const Body* prev, std::size_t nb, const BodyMetric& 
 }
 }  // namespace
 
-SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
-                         const BodyMetric& metric, const SolveOptions& o) {
-  SolveResult res;
-  if (c.empty()) {
-    res.converged = true;
-    return res;
+namespace {
+// The paper's order: the contact table itself, by grain id then partner (Jean & Moreau).
+struct TableSpace {
+  std::vector<Contact>& c;
+  Body* b;
+  std::size_t nb;
+  const SolveOptions& o;
+  std::vector<Body> prev;
+  TableImpulses imp{c, b};
+  const double* weights() const { return o.wn; }
+  void sweep(bool sums, double& d2, double& r2) {
+    gs_sweep(c, b, o.local_iterations, o.wn, o.wt, d2, r2, sums);
   }
+  double residual() const { return contact_residual(c, b, o.rho, o.qnorm, o.qn, o.qt); }
+  void save() { prev.assign(b, b + nb); }
+  void norms(const BodyMetric& m, double& dch, double& tot) const {
+    w_norms(b, prev.data(), nb, m, dch, tot);
+  }
+  void finish() {}
+};
+
+// The coloured order (contact_view.hpp): the same contacts, colour after colour, in SIMD
+// lanes and threads; written back to the table and the bodies at the end.
+struct ViewSpace {
+  std::vector<Contact>& c;
+  Body* b;
+  ContactView& v;
+  const SolveOptions& o;
+  std::vector<BodyVel> prev;
+  ViewImpulses imp{v};
+  const double* weights() const { return v.wn.data(); }
+  void sweep(bool sums, double& d2, double& r2) {
+    SweepSums ss;
+    sweep_view(v, sums, ss, o.isa, o.team);
+    d2 = ss.d2;
+    r2 = ss.r2;
+  }
+  double residual() const { return view_residual(v, o.rho, o.qnorm); }
+  void save() { prev.assign(v.v.begin(), v.v.begin() + v.bodies); }
+  void norms(const BodyMetric& m, double& dch, double& tot) const {
+    double a = 0, t = 0;
+    for (std::size_t k = 0; k < v.bodies; ++k) {
+      const BodyVel& x = v.v[k];
+      const double dx = x.vx - prev[k].vx, dy = x.vy - prev[k].vy, dw = x.w - prev[k].w;
+      a += m.mx[k] * dx * dx + m.my[k] * dy * dy + m.mI[k] * dw * dw;
+      const double fx = x.vx - m.free[k].vx, fy = x.vy - m.free[k].vy, fw = x.w - m.free[k].w;
+      t += m.mx[k] * fx * fx + m.my[k] * fy * fy + m.mI[k] * fw * fw;
+    }
+    dch = a;
+    tot = t;
+  }
+  void finish() { v.write_back(c, b); }
+};
+
+template <class Space>
+SolveResult solve(Space& sp, const BodyMetric& metric, const SolveOptions& o) {
+  SolveResult res;
   const int half = std::max(1, o.max_iterations / 2);
-  std::vector<Body> prev(b, b + nb);
   // Jam detection: every `window` sweeps, the residual and ||r|| are compared with the
   // previous windows. An infeasible problem (a rigid jam under an imposed velocity)
   // keeps a large residual (a constraint violated by a fraction of the imposed
@@ -138,12 +189,15 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
   const int window = o.fixed_sweeps ? 0 : o.jam_window;
   double res_prev = -1, imp_prev = -1, imp_prev2 = -1;
   Anderson aa;
-  TableImpulses imp{c, b};
-  if (o.anderson > 0 && o.wn) aa.start(o.anderson, imp, o.wn);
+  if (o.anderson > 0 && sp.weights()) aa.start(o.anderson, sp.imp, sp.weights());
+  auto done = [&](SolveResult r) {
+    sp.finish();
+    return r;
+  };
   for (int k = 1; k <= o.max_iterations; ++k) {
     double d2, r2;
     // The last sweep's result, accelerated, is where this sweep starts (after its checks).
-    if (k > 1 && aa.on() && (k - 1) % Anderson::kPeriod == 0) aa.step(imp);
+    if (k > 1 && aa.on() && (k - 1) % Anderson::kPeriod == 0) aa.step(sp.imp);
     // The change is measured on the first sweep and then every 4th: it costs a pass over
     // the bodies, and a converging solve takes many sweeps anyway.
     // The last sweep too, so that the verdict at the cap describes the returned state.
@@ -153,25 +207,25 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
     // The sums |dr|^2, |r|^2 (NaN check, impulse growth) are taken on the sweeps that
     // look at them; a NaN stays a NaN until then.
     const bool sums = measure || jam_check || k == half || k == o.max_iterations;
-    if (measure) std::copy(b, b + nb, prev.begin());
-    gs_sweep(c, b, o.local_iterations, o.wn, o.wt, d2, r2, sums);
+    if (measure) sp.save();
+    sp.sweep(sums, d2, r2);
     res.iterations = k;
     if (!sums) continue;
     if (!std::isfinite(d2) || !std::isfinite(r2)) {
       res.finite = false;
       res.change = res.residual = NAN;
-      return res;
+      return done(res);
     }
     if (k == half) res.impulse_half = std::sqrt(r2);
     res.impulse_end = std::sqrt(r2);
     if (jam_check) {
-      const double rr = contact_residual(c, b, o.rho, o.qnorm, o.qn, o.qt), imp = std::sqrt(r2);
+      const double rr = sp.residual(), imp = std::sqrt(r2);
       if (res_prev >= 0 && imp_prev2 >= 0 && rr > kJamResidual && rr > 0.9 * res_prev &&
           imp - imp_prev > 0 &&
           imp - imp_prev > 0.9 * (imp_prev - imp_prev2)) {
         res.residual = rr;
         res.jammed = true;
-        return res;
+        return done(res);
       }
       imp_prev2 = imp_prev;
       imp_prev = imp;
@@ -179,27 +233,44 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
     }
     if (!measure) continue;
     double dw, tw;
-    w_norms(b, prev.data(), nb, metric, dw, tw);
+    sp.norms(metric, dw, tw);
     res.change = tw > 0 ? std::sqrt(dw / tw) : (dw > 0 ? INFINITY : 0.0);
     if (o.trace)
       std::fprintf(stderr, "sweep %d change %.3e residual %.3e |r| %.6e |r|_W %.6e dr %.3e\n", k,
-                   res.change, contact_residual(c, b, o.rho, o.qnorm, o.qn, o.qt), std::sqrt(r2),
-                   std::sqrt(tw), std::sqrt(d2 / r2));
+                   res.change, sp.residual(), std::sqrt(r2), std::sqrt(tw), std::sqrt(d2 / r2));
     // The residual costs one more pass: check it only once the impulses have settled.
     if (res.change <= o.tolerance) {
-      res.residual = contact_residual(c, b, o.rho, o.qnorm, o.qn, o.qt);
+      res.residual = sp.residual();
       if (res.residual <= o.tolerance) {
         res.converged = true;
-        return res;
+        return done(res);
       }
     }
   }
   if (!o.fixed_sweeps) {
-    res.residual = contact_residual(c, b, o.rho, o.qnorm, o.qn, o.qt);
+    res.residual = sp.residual();
     res.converged = res.change <= o.tolerance && res.residual <= o.tolerance;
     if (!std::isfinite(res.residual)) res.finite = false;
   }
-  return res;
+  return done(res);
+}
+}  // namespace
+
+SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
+                         const BodyMetric& metric, const SolveOptions& o) {
+  if (c.empty()) {
+    SolveResult res;
+    res.converged = true;
+    return res;
+  }
+  if (o.order == SolveOrder::Sequential) {
+    TableSpace sp{c, b, nb, o, {}};
+    return solve(sp, metric, o);
+  }
+  static thread_local ContactView view;
+  view.build(c, b, nb, o.qn, o.qt, o.wn, o.wt, o.local_iterations);
+  ViewSpace sp{c, b, view, o, {}};
+  return solve(sp, metric, o);
 }
 
 }  // namespace dem2d

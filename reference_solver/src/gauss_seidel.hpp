@@ -6,10 +6,15 @@
 #pragma once
 #include <vector>
 
+#include "contact_kernel.hpp"
 #include "contact_table.hpp"
 #include "world.hpp"
 
 namespace dem2d {
+
+// Sequential: the contact table in order (the paper's Gauss-Seidel); Coloured: colour
+// after colour (contact_view.hpp), vectorised and threaded, the same fixed point.
+enum class SolveOrder { Sequential, Coloured };
 
 struct SolveOptions {
   double tolerance = 1e-6;
@@ -25,6 +30,9 @@ struct SolveOptions {
   int anderson = 0;  // Anderson memory (anderson.hpp); 0: plain Gauss-Seidel
   int jam_window = 50;  // sweeps; 0: only the cap ends a failing solve
   bool trace = false;  // print the measured sweeps to stderr (DEM2D_TRACE=1, debugging)
+  SolveOrder order = SolveOrder::Sequential;
+  Isa isa = Isa::Scalar;       // the coloured order's lanes
+  ThreadTeam* team = nullptr;  // the coloured order's threads (null: this one)
 };
 
 // What the change measure needs from the bodies: masses (0 for walls) and the free

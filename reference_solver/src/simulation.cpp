@@ -16,6 +16,9 @@ Parameters parameters_from_scene(const Scene& s) {
   st.alert = s.num("engine.reference.alert");
   st.jam_window = static_cast<int>(s.integer("engine.reference.jam_window"));
   st.anderson = static_cast<int>(s.integer("engine.reference.anderson_memory"));
+  st.order = s.str("engine.reference.solve_order") == "coloured" ? SolveOrder::Coloured
+                                                                  : SolveOrder::Sequential;
+  st.threads = static_cast<int>(s.integer("engine.reference.threads"));
   p.stress_window = s.num("stress_window");
   p.stop_on_not_converged = s.str("engine.reference.on_not_converged") == "stop";
   if (s.has_table("fragmentation") && s.flag("fragmentation.enabled")) {

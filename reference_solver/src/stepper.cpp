@@ -25,6 +25,7 @@
 #include "stepper.hpp"
 
 #include "fc2d.hpp"
+#include "parallel.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -38,6 +39,14 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
+}  // namespace
+
+Stepper::~Stepper() = default;
+
+namespace {
+// Threads pay from about this many contacts (a barrier per colour and sweep costs
+// about a microsecond; measured in `make bench`, part scaling).
+constexpr std::size_t kThreadsFrom = 20000;
 }  // namespace
 
 StepInfo Stepper::step(double t, bool timing) {
@@ -173,6 +182,14 @@ StepInfo Stepper::step(double t, bool timing) {
     for (const Contact& c : cs) kinematic = kinematic || c.j == static_cast<int>(n) + kPiston;
   o.jam_window = kinematic ? p_.jam_window : 0;
   o.trace = std::getenv("DEM2D_TRACE") != nullptr;
+  o.order = p_.order;
+  o.isa = p_.scalar ? Isa::Scalar : best_isa();
+  if (p_.order == SolveOrder::Coloured) {
+    const int want = p_.threads > 0 ? p_.threads
+                                    : (cs.size() >= kThreadsFrom ? 2 : 1);
+    if (want > 1 && (!team_ || team_->size() != want)) team_ = std::make_unique<ThreadTeam>(want);
+    o.team = want > 1 ? team_.get() : nullptr;
+  }
   info.solve = gauss_seidel(cs, b, nb, metric_, o);
   double t2 = timing ? now() : 0;
   info.t_detect = t1 - t0;

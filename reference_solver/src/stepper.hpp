@@ -1,11 +1,13 @@
 // One Moreau-Jean time step of the rigid discs (see stepper.cpp for the order).
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "contact_table.hpp"
 #include "gauss_seidel.hpp"
 #include "grid.hpp"
+#include "parallel.hpp"
 #include "world.hpp"
 
 namespace dem2d {
@@ -21,6 +23,9 @@ struct StepParams {
   bool fixed_sweeps = false;  // benchmark mode
   int jam_window = 50;  // sweeps between jam checks (0: off)
   int anderson = 0;     // Anderson memory of the sweeps (0: plain Gauss-Seidel)
+  SolveOrder order = SolveOrder::Sequential;
+  int threads = 1;      // coloured order: threads (0: as many as pay, see stepper.cpp)
+  bool scalar = false;  // coloured order: the scalar lanes even where AVX2 is there
 };
 
 struct StepInfo {
@@ -34,6 +39,7 @@ struct StepInfo {
 class Stepper {
  public:
   Stepper(World& w, const StepParams& p) : w_(w), p_(p) {}
+  ~Stepper();
   // Advances from t to t + dt; returns what the solve did. Positions stay unchanged when
   // the solve produced NaN/Inf (info.solve.finite == false).
   StepInfo step(double t, bool timing = false);
@@ -54,6 +60,7 @@ class Stepper {
   std::vector<double> vx0_, vy0_, w0_;
   BodyMetric metric_;
   std::string dump_path_;
+  std::unique_ptr<ThreadTeam> team_;
 };
 
 }  // namespace dem2d

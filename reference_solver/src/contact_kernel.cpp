@@ -1,0 +1,180 @@
+#include "contact_kernel.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "bipotential.hpp"
+#include "parallel.hpp"
+
+namespace dem2d {
+
+Isa best_isa() {
+  static const Isa isa = __builtin_cpu_supports("avx2") ? Isa::Avx2 : Isa::Scalar;
+  return isa;
+}
+
+const char* isa_name(Isa i) { return i == Isa::Avx2 ? "avx2" : "scalar"; }
+
+// contact_kernel_avx2.cpp: lanes [begin, end) of one colour (a multiple of kLanes).
+void colour_avx2(ContactView& v, std::size_t begin, std::size_t end, bool sums, double* gd,
+                 double* gr);
+
+namespace {
+
+// One slot in the lanes' arithmetic (the AVX2 kernel does exactly this, 4 at a time).
+inline void lane(ContactView& v, std::size_t s, double& d, double& r) {
+  const std::int32_t dummy = static_cast<std::int32_t>(v.bodies);
+  BodyVel I = v.v[v.bi[s]], J = v.v[v.bj[s]];
+  const double nx = v.nx[s], ny = v.ny[s], tx = -ny, ty = nx;
+  const double dvx = J.vx - I.vx, dvy = J.vy - I.vy;
+  const double un = dvx * nx + dvy * ny + v.shift[s];
+  const double ut = dvx * tx + dvy * ty - v.rj[s] * J.w - v.ri[s] * I.w + v.shift_t[s];
+  const double mu = v.mu[s], g = v.gamma[s], wn = v.wn[s], wt = v.wt[s];
+  const double rn0 = v.rn[s], rt0 = v.rt[s];
+  double rn = rn0, rt = rt0;
+  const double inv = 1.0 / (1.0 + mu * mu);
+  for (int l = 0; l < v.local_iterations; ++l) {
+    const double uhn = l ? un + wn * (rn - rn0) : un, uht = l ? ut + wt * (rt - rt0) : ut;
+    const double tn = rn - g * (uhn + mu * std::fabs(uht));
+    const double tt = rt - g * uht;
+    const double at = std::fabs(tt);
+    const double rns = (tn + mu * at) * inv;
+    const double rts = std::copysign(mu * rns, tt);
+    const bool sep = mu * at <= -tn, stick = at <= mu * tn;
+    rn = sep ? 0.0 : (stick ? tn : rns);
+    rt = sep ? 0.0 : (stick ? tt : rts);
+  }
+  const double dn = rn - rn0, dt = rt - rt0;
+  d = dn * dn + dt * dt;
+  r = rn * rn + rt * rt;
+  const double px = dn * nx - dt * ny, py = dn * ny + dt * nx;
+  const double mi = v.imi[s], mj = v.imj[s];
+  J.vx += mj * px;
+  J.vy += mj * py;
+  J.w -= v.iIj[s] * v.rj[s] * dt;
+  I.vx -= mi * px;
+  I.vy -= mi * py;
+  I.w -= v.iIi[s] * v.ri[s] * dt;
+  if (v.bj[s] != dummy) v.v[v.bj[s]] = J;
+  if (v.bi[s] != dummy) v.v[v.bi[s]] = I;
+  v.rn[s] = rn;
+  v.rt[s] = rt;
+}
+
+void colour_scalar(ContactView& v, std::size_t begin, std::size_t end, bool sums, double* gd,
+                   double* gr) {
+  for (std::size_t s = begin; s < end; s += kLanes) {
+    double d[kLanes], r[kLanes];
+    for (int l = 0; l < kLanes; ++l) lane(v, s + l, d[l], r[l]);
+    if (sums) {
+      gd[(s - begin) / kLanes] = (d[0] + d[1]) + (d[2] + d[3]);
+      gr[(s - begin) / kLanes] = (r[0] + r[1]) + (r[2] + r[3]);
+    }
+  }
+}
+
+// An overflow slot: per-body inverse masses (the dynamic piston moves along y only).
+inline void overflow_slot(ContactView& v, std::size_t s, double& d, double& r) {
+  const std::size_t i = v.bi[s], j = v.bj[s];
+  BodyVel& I = v.v[i];
+  BodyVel& J = v.v[j];
+  const double nx = v.nx[s], ny = v.ny[s], tx = -ny, ty = nx;
+  const double dvx = J.vx - I.vx, dvy = J.vy - I.vy;
+  const double un = dvx * nx + dvy * ny + v.shift[s];
+  const double ut = dvx * tx + dvy * ty - v.rj[s] * J.w - v.ri[s] * I.w + v.shift_t[s];
+  const double rn0 = v.rn[s], rt0 = v.rt[s];
+  double rn = rn0, rt = rt0;
+  for (int l = 0; l < v.local_iterations; ++l) {
+    const double uhn = l ? un + v.wn[s] * (rn - rn0) : un;
+    const double uht = l ? ut + v.wt[s] * (rt - rt0) : ut;
+    bipotential_step(uhn, uht, v.mu[s], v.gamma[s], rn, rt);
+  }
+  const double dn = rn - rn0, dt = rt - rt0;
+  d = dn * dn + dt * dt;
+  r = rn * rn + rt * rt;
+  const double px = dn * nx - dt * ny, py = dn * ny + dt * nx;
+  if (j != v.bodies) {
+    J.vx += v.bimx[j] * px;
+    J.vy += v.bimy[j] * py;
+    J.w -= v.biI[j] * v.rj[s] * dt;
+  }
+  I.vx -= v.bimx[i] * px;
+  I.vy -= v.bimy[i] * py;
+  I.w -= v.biI[i] * v.ri[s] * dt;
+  v.rn[s] = rn;
+  v.rt[s] = rt;
+}
+
+}  // namespace
+
+void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* team) {
+  const std::size_t groups = v.overflow_begin / kLanes;
+  static thread_local std::vector<double> gd, gr;
+  if (sums) {
+    gd.resize(groups);
+    gr.resize(groups);
+  }
+  auto colour = isa == Isa::Avx2 ? colour_avx2 : colour_scalar;
+  const int T = team ? team->size() : 1;
+  double* pd = gd.data();  // the caller's thread_local buffers, shared with the team
+  double* pr = gr.data();
+  auto member = [&](int k) {
+    for (std::size_t c = 0; c < v.colours(); ++c) {
+      const std::size_t b = v.colour_begin[c], e = v.colour_begin[c + 1];
+      const std::size_t ng = (e - b) / kLanes;
+      // member k takes groups [ng k / T, ng (k + 1) / T) of the colour
+      const std::size_t g0 = ng * k / T, g1 = ng * (k + 1) / T;
+      if (g1 > g0)
+        colour(v, b + g0 * kLanes, b + g1 * kLanes, sums, pd + b / kLanes + g0,
+               pr + b / kLanes + g0);
+      if (T > 1) team->barrier();
+    }
+  };
+  if (T > 1)
+    team->run(member);
+  else
+    member(0);
+  double d2 = 0, r2 = 0;
+  if (sums)
+    for (std::size_t g = 0; g < groups; ++g) {
+      d2 += gd[g];
+      r2 += gr[g];
+    }
+  for (std::size_t s = v.overflow_begin; s < v.slots; ++s) {
+    double d, r;
+    overflow_slot(v, s, d, r);
+    d2 += d;
+    r2 += r;
+  }
+  out.d2 = d2;
+  out.r2 = r2;
+}
+
+double view_residual(const ContactView& v, double rho, double qnorm) {
+  double se = 0, sc = 0, su = 0, sr = 0;
+  for (std::size_t s = 0; s < v.slots; ++s) {
+    if (v.table[s] < 0) continue;
+    const BodyVel& I = v.v[v.bi[s]];
+    const BodyVel& J = v.v[v.bj[s]];
+    const double nx = v.nx[s], ny = v.ny[s], tx = -ny, ty = nx;
+    const double dvx = J.vx - I.vx, dvy = J.vy - I.vy;
+    const double un = dvx * nx + dvy * ny + v.shift[s];
+    const double ut = dvx * tx + dvy * ty - v.rj[s] * J.w - v.ri[s] * I.w + v.shift_t[s];
+    double pn, pt;
+    project_cone(v.rn[s] - rho * (un + v.mu[s] * std::fabs(ut)), v.rt[s] - rho * ut, v.mu[s],
+                 pn, pt);
+    const double en = (v.rn[s] - pn) / rho, et = (v.rt[s] - pt) / rho;
+    se += en * en + et * et;
+    if (un < 0) sc += un * un;
+    // the physical velocity: without the gap shift (a folded wall's velocity stays in)
+    const double un_phys = un - v.gshift[s];
+    su += un_phys * un_phys + ut * ut;
+    const double wn = un - v.qn[s], wt = ut - v.qt[s];
+    sr += wn * wn + wt * wt;
+  }
+  const double scale = std::max({qnorm, std::sqrt(su), std::sqrt(sr)});
+  if (scale == 0) return 0;
+  return std::max(std::sqrt(se), std::sqrt(sc)) / scale;
+}
+
+}  // namespace dem2d

@@ -1,0 +1,36 @@
+// The Gauss-Seidel sweep over a ContactView: each colour's contacts 4 at a time (AVX2 when
+// the processor has it, else the same arithmetic lane by lane), split between threads,
+// then the overflow one by one. Per contact, the bipotential predictor-corrector with
+// `local_iterations` steps on its local Delassus block, then the impulse increment pushed
+// into its bodies (Jean & Moreau 1992, as gauss_seidel.cpp's sequential sweep).
+//
+// One result for every choice: the AVX2 and the scalar lanes perform the same IEEE
+// operations in the same order (no FMA), contacts of a colour share no body they write,
+// and the convergence sums are added per group of 4 slots and then in slot order, so
+// the impulses and the sums do not depend on the instruction set or the thread count.
+// (The local iterations always run `local_iterations` steps: once a step leaves r
+// unchanged the next ones do too, so this equals stopping at the fixed point.)
+#pragma once
+#include <vector>
+
+#include "contact_view.hpp"
+
+namespace dem2d {
+
+enum class Isa { Scalar, Avx2 };
+Isa best_isa();               // AVX2 when this processor has it
+const char* isa_name(Isa i);
+
+class ThreadTeam;             // parallel.hpp
+
+struct SweepSums {
+  double d2 = 0, r2 = 0;      // sum |dr|^2 and sum |r|^2 over the sweep
+};
+
+// One sweep; sums (when asked) in `out`. `team` null or of size 1: this thread only.
+void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* team);
+
+// Residual of the view's current state, as contact_residual() (gauss_seidel.hpp).
+double view_residual(const ContactView& v, double rho, double qnorm);
+
+}  // namespace dem2d

@@ -1,0 +1,39 @@
+// A fixed team of threads for the colour-parallel sweep: `run(f)` calls f(k) on members
+// k = 0..size-1 (the caller is member 0) and returns when all have finished; `barrier()`
+// inside f waits for every member. Members spin briefly on an atomic (a sweep over a
+// colour takes microseconds), then sleep on a condition variable between runs.
+#pragma once
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace dem2d {
+
+class ThreadTeam {
+ public:
+  explicit ThreadTeam(int n);
+  ~ThreadTeam();
+  ThreadTeam(const ThreadTeam&) = delete;
+  ThreadTeam& operator=(const ThreadTeam&) = delete;
+  int size() const { return n_; }
+  void run(const std::function<void(int)>& f);
+  void barrier();
+
+ private:
+  void work(int k);
+  int n_;
+  std::vector<std::thread> threads_;
+  const std::function<void(int)>* job_ = nullptr;
+  std::atomic<long> generation_{0};
+  std::atomic<int> done_{0};
+  std::atomic<int> arrived_{0};
+  std::atomic<long> phase_{0};
+  std::atomic<bool> stop_{false};
+  std::mutex m_;
+  std::condition_variable cv_;
+};
+
+}  // namespace dem2d

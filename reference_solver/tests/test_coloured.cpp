@@ -1,0 +1,98 @@
+// The coloured sweep (contact_view.hpp, contact_kernel.hpp): AVX2 and scalar lanes, one
+// or two threads give the same bits; it reaches the sequential order's fixed point.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "helpers.hpp"
+
+using namespace dem2d;
+using namespace dem2d_test;
+
+namespace {
+// The pressure twin's packing, 60 steps into the collapse under the ramp (a few hundred
+// contacts of every regime), with a given solver order.
+Simulation make(const std::vector<std::string>& sets) {
+  std::vector<std::string> all = {"duration=0.002", "snapshot_times=[]", "piston.pressure_rate=1e9"};
+  all.insert(all.end(), sets.begin(), sets.end());
+  Scene sc = load_scene("scenes/oedometer32_pressure.toml", all);
+  return Simulation(world_from_scene(sc), parameters_from_scene(sc));
+}
+
+std::vector<double> state(Simulation& sim) {
+  std::vector<double> out;
+  for (auto& b : sim.world().body) out.insert(out.end(), {b.vx, b.vy, b.w});
+  for (auto& c : sim.stepper().contacts().c) out.insert(out.end(), {c.rn, c.rt});
+  for (std::size_t i = 0; i < sim.world().n(); ++i) out.insert(out.end(), {sim.world().x[i], sim.world().y[i]});
+  return out;
+}
+
+std::vector<double> run(const std::vector<std::string>& sets, bool scalar, int steps = 60) {
+  Simulation sim = make(sets);
+  StepParams p = sim.stepper().params();
+  p.scalar = scalar;
+  sim.stepper().set_params(p);
+  StepRecord rec;
+  for (int k = 0; k < steps; ++k) EXPECT_TRUE(sim.advance(rec));
+  return state(sim);
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+}  // namespace
+
+TEST(Coloured, Avx2AndScalarLanesGiveTheSameBits) {
+  if (best_isa() != Isa::Avx2) GTEST_SKIP() << "no AVX2 here";
+  const std::vector<std::string> sets = {"engine.reference.solve_order=coloured",
+                                         "engine.reference.threads=1"};
+  EXPECT_TRUE(same_bits(run(sets, false), run(sets, true)));
+}
+
+TEST(Coloured, OneOrTwoThreadsGiveTheSameBits) {
+  EXPECT_TRUE(same_bits(
+      run({"engine.reference.solve_order=coloured", "engine.reference.threads=1"}, false, 10),
+      run({"engine.reference.solve_order=coloured", "engine.reference.threads=2"}, false, 10)));
+}
+
+TEST(Coloured, RerunsAreByteIdentical) {
+  const std::vector<std::string> sets = {"engine.reference.solve_order=coloured"};
+  EXPECT_TRUE(same_bits(run(sets, false), run(sets, false)));
+}
+
+// Both orders converge each step to the same fixed point (to the tolerance): over a
+// short window the trajectories agree to a few times the tolerance, and every step of
+// both converges.
+TEST(Coloured, ReachesTheSequentialFixedPoint) {
+  const std::vector<std::string> tight = {"engine.reference.tolerance=1e-6",
+                                          "engine.reference.max_iterations=100000"};
+  auto with = [&](const char* order) {
+    auto s = tight;
+    s.push_back(std::string("engine.reference.solve_order=") + order);
+    return s;
+  };
+  Simulation a = make(with("sequential")), b = make(with("coloured"));
+  StepRecord ra, rb;
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_TRUE(a.advance(ra));
+    ASSERT_TRUE(b.advance(rb));
+    EXPECT_TRUE(ra.info.solve.converged && rb.info.solve.converged)
+        << k << ": " << ra.info.solve.residual << " " << rb.info.solve.residual << " "
+        << ra.info.solve.iterations << " " << rb.info.solve.iterations;
+  }
+  // compare what is unique: velocities and positions (reactions of a hyperstatic
+  // packing are not), and the piston force (window mean)
+  const World &wa = a.world(), &wb = b.world();
+  double vmax = 0, dv = 0, dx = 0;
+  for (std::size_t i = 0; i < wa.n(); ++i) {
+    vmax = std::max(vmax, std::hypot(wa.body[i].vx, wa.body[i].vy));
+    dv = std::max(dv, std::hypot(wa.body[i].vx - wb.body[i].vx, wa.body[i].vy - wb.body[i].vy));
+    dx = std::max(dx, std::hypot(wa.x[i] - wb.x[i], wa.y[i] - wb.y[i]));
+  }
+  // within what the tolerance allows (the residual is relative to the step's velocity
+  // scale): 100 x 1e-6, where a different law or a lost contact would differ by O(1)
+  EXPECT_LE(dv, 1e-4 * vmax);
+  EXPECT_LE(dx, 1e-9);
+  EXPECT_NEAR(ra.piston_force, rb.piston_force, 1e-4 * std::fabs(ra.piston_force));
+}
