@@ -56,25 +56,26 @@ struct VectorImpulses {
 struct ViewImpulses {
   ContactView& v;
   std::size_t size() const { return v.slots; }
-  double rn(std::size_t a) const { return v.rn[a]; }
-  double rt(std::size_t a) const { return v.rt[a]; }
-  double friction(std::size_t a) const { return v.mu[a]; }
+  double rn(std::size_t a) const { return v.rn(a); }
+  double rt(std::size_t a) const { return v.rt(a); }
+  double friction(std::size_t a) const { return v.mu(a); }
   void set(std::size_t a, double pn, double pt) {
-    const double dn = pn - v.rn[a], dt = pt - v.rt[a];
-    const double px = dn * v.nx[a] - dt * v.ny[a], py = dn * v.ny[a] + dt * v.nx[a];
-    const std::size_t i = v.bi[a], j = v.bj[a];
+    const double dn = pn - v.rn(a), dt = pt - v.rt(a);
+    const double nx = v.nx(a), ny = v.ny(a);
+    const double px = dn * nx - dt * ny, py = dn * ny + dt * nx;
+    const std::size_t i = v.bi(a), j = v.bj(a);
     if (j != v.bodies) {
       v.v[j].vx += v.bimx[j] * px;
       v.v[j].vy += v.bimy[j] * py;
-      v.v[j].w -= v.biI[j] * v.rj[a] * dt;
+      v.v[j].w -= v.biI[j] * v.rj(a) * dt;
     }
     if (i != v.bodies) {
       v.v[i].vx -= v.bimx[i] * px;
       v.v[i].vy -= v.bimy[i] * py;
-      v.v[i].w -= v.biI[i] * v.ri[a] * dt;
+      v.v[i].w -= v.biI[i] * v.ri(a) * dt;
     }
-    v.rn[a] = pn;
-    v.rt[a] = pt;
+    v.rn(a) = pn;
+    v.rt(a) = pt;
   }
 };
 

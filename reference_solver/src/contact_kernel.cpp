@@ -22,19 +22,19 @@ void colour_avx2(ContactView& v, std::size_t begin, std::size_t end, bool sums, 
 namespace {
 
 // One slot in the lanes' arithmetic (the AVX2 kernel does exactly this, 4 at a time).
-inline void lane(ContactView& v, std::size_t s, double& d, double& r) {
-  const std::int32_t dummy = static_cast<std::int32_t>(v.bodies);
-  BodyVel I = v.v[v.bi[s]], J = v.v[v.bj[s]];
-  const double nx = v.nx[s], ny = v.ny[s], tx = -ny, ty = nx;
+inline void lane(LaneBlock& B, int l, BodyVel* vb, int L, double& d, double& r) {
+  const std::size_t ii = B.oi[l] / sizeof(BodyVel), jj = B.oj[l] / sizeof(BodyVel);
+  BodyVel I = vb[ii], J = vb[jj];
+  const double nx = B.nx[l], ny = B.ny[l], tx = -ny, ty = nx;
   const double dvx = J.vx - I.vx, dvy = J.vy - I.vy;
-  const double un = dvx * nx + dvy * ny + v.shift[s];
-  const double ut = dvx * tx + dvy * ty - v.rj[s] * J.w - v.ri[s] * I.w + v.shift_t[s];
-  const double mu = v.mu[s], g = v.gamma[s], wn = v.wn[s], wt = v.wt[s];
-  const double rn0 = v.rn[s], rt0 = v.rt[s];
+  const double un = dvx * nx + dvy * ny + B.shift[l];
+  const double ut = dvx * tx + dvy * ty - B.rj[l] * J.w - B.ri[l] * I.w + B.shift_t[l];
+  const double mu = B.mu[l], g = B.gamma[l], wn = B.wn[l], wt = B.wt[l];
+  const double rn0 = B.rn[l], rt0 = B.rt[l];
   double rn = rn0, rt = rt0;
-  const double inv = 1.0 / (1.0 + mu * mu);
-  for (int l = 0; l < v.local_iterations; ++l) {
-    const double uhn = l ? un + wn * (rn - rn0) : un, uht = l ? ut + wt * (rt - rt0) : ut;
+  const double inv = B.inv[l];
+  for (int k = 0; k < L; ++k) {
+    const double uhn = k ? un + wn * (rn - rn0) : un, uht = k ? ut + wt * (rt - rt0) : ut;
     const double tn = rn - g * (uhn + mu * std::fabs(uht));
     const double tt = rt - g * uht;
     const double at = std::fabs(tt);
@@ -48,24 +48,25 @@ inline void lane(ContactView& v, std::size_t s, double& d, double& r) {
   d = dn * dn + dt * dt;
   r = rn * rn + rt * rt;
   const double px = dn * nx - dt * ny, py = dn * ny + dt * nx;
-  const double mi = v.imi[s], mj = v.imj[s];
+  const double mi = B.imi[l], mj = B.imj[l];
   J.vx += mj * px;
   J.vy += mj * py;
-  J.w -= v.iIj[s] * v.rj[s] * dt;
+  J.w -= B.iIj[l] * dt;
   I.vx -= mi * px;
   I.vy -= mi * py;
-  I.w -= v.iIi[s] * v.ri[s] * dt;
-  if (v.bj[s] != dummy) v.v[v.bj[s]] = J;
-  if (v.bi[s] != dummy) v.v[v.bi[s]] = I;
-  v.rn[s] = rn;
-  v.rt[s] = rt;
+  I.w -= B.iIi[l] * dt;
+  if (B.writes >> (4 + l) & 1) vb[jj] = J;
+  if (B.writes >> l & 1) vb[ii] = I;
+  B.rn[l] = rn;
+  B.rt[l] = rt;
 }
 
 void colour_scalar(ContactView& v, std::size_t begin, std::size_t end, bool sums, double* gd,
                    double* gr) {
   for (std::size_t s = begin; s < end; s += kLanes) {
     double d[kLanes], r[kLanes];
-    for (int l = 0; l < kLanes; ++l) lane(v, s + l, d[l], r[l]);
+    LaneBlock& B = v.blk[s / kLanes];
+    for (int l = 0; l < kLanes; ++l) lane(B, l, v.v.data(), v.local_iterations, d[l], r[l]);
     if (sums) {
       gd[(s - begin) / kLanes] = (d[0] + d[1]) + (d[2] + d[3]);
       gr[(s - begin) / kLanes] = (r[0] + r[1]) + (r[2] + r[3]);
@@ -75,19 +76,21 @@ void colour_scalar(ContactView& v, std::size_t begin, std::size_t end, bool sums
 
 // An overflow slot: per-body inverse masses (the dynamic piston moves along y only).
 inline void overflow_slot(ContactView& v, std::size_t s, double& d, double& r) {
-  const std::size_t i = v.bi[s], j = v.bj[s];
+  LaneBlock& B = v.blk[s / kLanes];
+  const int l = static_cast<int>(s % kLanes);
+  const std::size_t i = v.bi(s), j = v.bj(s);
   BodyVel& I = v.v[i];
   BodyVel& J = v.v[j];
-  const double nx = v.nx[s], ny = v.ny[s], tx = -ny, ty = nx;
+  const double nx = B.nx[l], ny = B.ny[l], tx = -ny, ty = nx;
   const double dvx = J.vx - I.vx, dvy = J.vy - I.vy;
-  const double un = dvx * nx + dvy * ny + v.shift[s];
-  const double ut = dvx * tx + dvy * ty - v.rj[s] * J.w - v.ri[s] * I.w + v.shift_t[s];
-  const double rn0 = v.rn[s], rt0 = v.rt[s];
+  const double un = dvx * nx + dvy * ny + B.shift[l];
+  const double ut = dvx * tx + dvy * ty - B.rj[l] * J.w - B.ri[l] * I.w + B.shift_t[l];
+  const double rn0 = B.rn[l], rt0 = B.rt[l];
   double rn = rn0, rt = rt0;
-  for (int l = 0; l < v.local_iterations; ++l) {
-    const double uhn = l ? un + v.wn[s] * (rn - rn0) : un;
-    const double uht = l ? ut + v.wt[s] * (rt - rt0) : ut;
-    bipotential_step(uhn, uht, v.mu[s], v.gamma[s], rn, rt);
+  for (int k = 0; k < v.local_iterations; ++k) {
+    const double uhn = k ? un + B.wn[l] * (rn - rn0) : un;
+    const double uht = k ? ut + B.wt[l] * (rt - rt0) : ut;
+    bipotential_step(uhn, uht, B.mu[l], B.gamma[l], rn, rt);
   }
   const double dn = rn - rn0, dt = rt - rt0;
   d = dn * dn + dt * dt;
@@ -96,13 +99,13 @@ inline void overflow_slot(ContactView& v, std::size_t s, double& d, double& r) {
   if (j != v.bodies) {
     J.vx += v.bimx[j] * px;
     J.vy += v.bimy[j] * py;
-    J.w -= v.biI[j] * v.rj[s] * dt;
+    J.w -= v.biI[j] * B.rj[l] * dt;
   }
   I.vx -= v.bimx[i] * px;
   I.vy -= v.bimy[i] * py;
-  I.w -= v.biI[i] * v.ri[s] * dt;
-  v.rn[s] = rn;
-  v.rt[s] = rt;
+  I.w -= v.biI[i] * B.ri[l] * dt;
+  B.rn[l] = rn;
+  B.rt[l] = rt;
 }
 
 }  // namespace
@@ -153,23 +156,26 @@ void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* 
 double view_residual(const ContactView& v, double rho, double qnorm) {
   double se = 0, sc = 0, su = 0, sr = 0;
   for (std::size_t s = 0; s < v.slots; ++s) {
-    if (v.table[s] < 0) continue;
-    const BodyVel& I = v.v[v.bi[s]];
-    const BodyVel& J = v.v[v.bj[s]];
-    const double nx = v.nx[s], ny = v.ny[s], tx = -ny, ty = nx;
+    const LaneBlock& B = v.blk[s / kLanes];
+    const ColdBlock& C = v.cold[s / kLanes];
+    const int l = static_cast<int>(s % kLanes);
+    if (C.table[l] < 0) continue;
+    const BodyVel& I = v.v[C.bi[l]];
+    const BodyVel& J = v.v[C.bj[l]];
+    const double nx = B.nx[l], ny = B.ny[l], tx = -ny, ty = nx;
     const double dvx = J.vx - I.vx, dvy = J.vy - I.vy;
-    const double un = dvx * nx + dvy * ny + v.shift[s];
-    const double ut = dvx * tx + dvy * ty - v.rj[s] * J.w - v.ri[s] * I.w + v.shift_t[s];
+    const double un = dvx * nx + dvy * ny + B.shift[l];
+    const double ut = dvx * tx + dvy * ty - B.rj[l] * J.w - B.ri[l] * I.w + B.shift_t[l];
     double pn, pt;
-    project_cone(v.rn[s] - rho * (un + v.mu[s] * std::fabs(ut)), v.rt[s] - rho * ut, v.mu[s],
-                 pn, pt);
-    const double en = (v.rn[s] - pn) / rho, et = (v.rt[s] - pt) / rho;
+    project_cone(B.rn[l] - rho * (un + B.mu[l] * std::fabs(ut)), B.rt[l] - rho * ut, B.mu[l], pn,
+                 pt);
+    const double en = (B.rn[l] - pn) / rho, et = (B.rt[l] - pt) / rho;
     se += en * en + et * et;
     if (un < 0) sc += un * un;
     // the physical velocity: without the gap shift (a folded wall's velocity stays in)
-    const double un_phys = un - v.gshift[s];
+    const double un_phys = un - C.gshift[l];
     su += un_phys * un_phys + ut * ut;
-    const double wn = un - v.qn[s], wt = ut - v.qt[s];
+    const double wn = un - C.qn[l], wt = ut - C.qt[l];
     sr += wn * wn + wt * wt;
   }
   const double scale = std::max({qnorm, std::sqrt(su), std::sqrt(sr)});

@@ -131,7 +131,7 @@ struct TableSpace {
   const SolveOptions& o;
   std::vector<Body> prev;
   TableImpulses imp{c, b};
-  const double* weights() const { return o.wn; }
+  const double* weights() { return o.wn; }
   void sweep(bool sums, double& d2, double& r2) {
     gs_sweep(c, b, o.local_iterations, o.wn, o.wt, d2, r2, sums);
   }
@@ -152,7 +152,12 @@ struct ViewSpace {
   const SolveOptions& o;
   std::vector<BodyVel> prev;
   ViewImpulses imp{v};
-  const double* weights() const { return v.wn.data(); }
+  std::vector<double> wslot;  // W_nn per slot, contiguous (Anderson's weights)
+  const double* weights() {
+    wslot.resize(v.slots);
+    for (std::size_t k = 0; k < v.slots; ++k) wslot[k] = v.wn(k);
+    return wslot.data();
+  }
   void sweep(bool sums, double& d2, double& r2) {
     SweepSums ss;
     sweep_view(v, sums, ss, o.isa, o.team);
