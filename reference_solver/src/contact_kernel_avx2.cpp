@@ -33,109 +33,150 @@ __attribute__((target("avx2"), always_inline)) inline void untranspose(__m256d v
 }
 }  // namespace
 
-// Straight-line code on locals, a block's fields read where they are used (memory
-// operands off one pointer): 16 ymm registers hold the live values with few spills. (A
-// struct per group, or two groups stepped in lockstep to overlap their dependency chains,
-// spilled about 100 values to the stack; the processor overlaps consecutive groups.)
+// A group's local iterations are one long dependency chain (about 40 cycles a step):
+// two groups are stepped in lockstep so that their chains overlap, which the processor
+// cannot do by itself (a group is about 250 instructions, its reorder window's size).
+// The bodies' velocities wait on the stack during the iterations, so that the live
+// values fit in the 16 ymm registers; a block's fields are read where they are used.
+namespace {
+struct alignas(32) Parked {
+  __m256d vix, viy, wi, vjx, vjy, wj;
+};
+
+__attribute__((target("avx2"), always_inline)) inline void gather(
+    const char* __restrict vb, const LaneBlock& B, Parked& p, __m256d& un, __m256d& ut) {
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  auto P = [vb](std::int32_t o) { return reinterpret_cast<const double*>(vb + o); };
+  __m256d vix, viy, wi, vjx, vjy, wj;
+  transpose(_mm256_loadu_pd(P(B.oi[0])), _mm256_loadu_pd(P(B.oi[1])),
+            _mm256_loadu_pd(P(B.oi[2])), _mm256_loadu_pd(P(B.oi[3])), vix, viy, wi);
+  transpose(_mm256_loadu_pd(P(B.oj[0])), _mm256_loadu_pd(P(B.oj[1])),
+            _mm256_loadu_pd(P(B.oj[2])), _mm256_loadu_pd(P(B.oj[3])), vjx, vjy, wj);
+  const __m256d nx = _mm256_load_pd(B.nx), ny = _mm256_load_pd(B.ny);
+  const __m256d dvx = _mm256_sub_pd(vjx, vix), dvy = _mm256_sub_pd(vjy, viy);
+  const __m256d tx = _mm256_xor_pd(ny, sign);
+  un = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dvx, nx), _mm256_mul_pd(dvy, ny)),
+                     _mm256_load_pd(B.shift));
+  ut = _mm256_add_pd(
+      _mm256_sub_pd(_mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(dvx, tx), _mm256_mul_pd(dvy, nx)),
+                                  _mm256_mul_pd(_mm256_load_pd(B.rj), wj)),
+                    _mm256_mul_pd(_mm256_load_pd(B.ri), wi)),
+      _mm256_load_pd(B.shift_t));
+  p = Parked{vix, viy, wi, vjx, vjy, wj};
+}
+
+// One predictor-corrector step of the bipotential on the 4 lanes (bipotential.hpp).
+__attribute__((target("avx2"), always_inline)) inline void local_step(
+    const LaneBlock& B, bool first, __m256d un, __m256d ut, __m256d& rn, __m256d& rt) {
+  const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd();
+  __m256d uhn = un, uht = ut;
+  if (!first) {
+    uhn = _mm256_add_pd(un, _mm256_mul_pd(_mm256_load_pd(B.wn), _mm256_sub_pd(rn, _mm256_load_pd(B.rn))));
+    uht = _mm256_add_pd(ut, _mm256_mul_pd(_mm256_load_pd(B.wt), _mm256_sub_pd(rt, _mm256_load_pd(B.rt))));
+  }
+  const __m256d mu = _mm256_load_pd(B.mu), g = _mm256_load_pd(B.gamma);
+  const __m256d tn = _mm256_sub_pd(
+      rn, _mm256_mul_pd(g, _mm256_add_pd(uhn, _mm256_mul_pd(mu, _mm256_andnot_pd(sign, uht)))));
+  const __m256d tt = _mm256_sub_pd(rt, _mm256_mul_pd(g, uht));
+  const __m256d at = _mm256_andnot_pd(sign, tt);
+  const __m256d rns = _mm256_mul_pd(_mm256_add_pd(tn, _mm256_mul_pd(mu, at)), _mm256_load_pd(B.inv));
+  const __m256d rts = _mm256_or_pd(_mm256_andnot_pd(sign, _mm256_mul_pd(mu, rns)),
+                                   _mm256_and_pd(sign, tt));
+  const __m256d sep = _mm256_cmp_pd(_mm256_mul_pd(mu, at), _mm256_xor_pd(tn, sign), _CMP_LE_OQ);
+  const __m256d stick = _mm256_cmp_pd(at, _mm256_mul_pd(mu, tn), _CMP_LE_OQ);
+  rn = _mm256_blendv_pd(_mm256_blendv_pd(rns, tn, stick), zero, sep);
+  rt = _mm256_blendv_pd(_mm256_blendv_pd(rts, tt, stick), zero, sep);
+}
+
+__attribute__((target("avx2"), always_inline)) inline void scatter(
+    char* __restrict vb, LaneBlock& B, const Parked& p, __m256d rn, __m256d rt, bool sums,
+    double* gd, double* gr) {
+  auto P = [vb](std::int32_t o) { return reinterpret_cast<double*>(vb + o); };
+  const __m256d dn = _mm256_sub_pd(rn, _mm256_load_pd(B.rn));
+  const __m256d dt = _mm256_sub_pd(rt, _mm256_load_pd(B.rt));
+  if (sums) {
+    alignas(32) double d[4], r[4];
+    _mm256_store_pd(d, _mm256_add_pd(_mm256_mul_pd(dn, dn), _mm256_mul_pd(dt, dt)));
+    _mm256_store_pd(r, _mm256_add_pd(_mm256_mul_pd(rn, rn), _mm256_mul_pd(rt, rt)));
+    *gd = (d[0] + d[1]) + (d[2] + d[3]);
+    *gr = (r[0] + r[1]) + (r[2] + r[3]);
+  }
+  _mm256_store_pd(B.rn, rn);
+  _mm256_store_pd(B.rt, rt);
+  const __m256d nx = _mm256_load_pd(B.nx), ny = _mm256_load_pd(B.ny);
+  const __m256d px = _mm256_sub_pd(_mm256_mul_pd(dn, nx), _mm256_mul_pd(dt, ny));
+  const __m256d py = _mm256_add_pd(_mm256_mul_pd(dn, ny), _mm256_mul_pd(dt, nx));
+  const unsigned w = B.writes;
+  __m256d r0, r1, r2, r3;
+  if (w & 0xf0) {
+    const __m256d mj = _mm256_load_pd(B.imj);
+    untranspose(_mm256_add_pd(p.vjx, _mm256_mul_pd(mj, px)), _mm256_add_pd(p.vjy, _mm256_mul_pd(mj, py)),
+                _mm256_sub_pd(p.wj, _mm256_mul_pd(_mm256_load_pd(B.iIj), dt)), r0, r1, r2, r3);
+    if ((w & 0xf0) == 0xf0) {
+      _mm256_storeu_pd(P(B.oj[0]), r0);
+      _mm256_storeu_pd(P(B.oj[1]), r1);
+      _mm256_storeu_pd(P(B.oj[2]), r2);
+      _mm256_storeu_pd(P(B.oj[3]), r3);
+    } else {
+      if (w & 0x10) _mm256_storeu_pd(P(B.oj[0]), r0);
+      if (w & 0x20) _mm256_storeu_pd(P(B.oj[1]), r1);
+      if (w & 0x40) _mm256_storeu_pd(P(B.oj[2]), r2);
+      if (w & 0x80) _mm256_storeu_pd(P(B.oj[3]), r3);
+    }
+  }
+  const __m256d mi = _mm256_load_pd(B.imi);
+  untranspose(_mm256_sub_pd(p.vix, _mm256_mul_pd(mi, px)), _mm256_sub_pd(p.viy, _mm256_mul_pd(mi, py)),
+              _mm256_sub_pd(p.wi, _mm256_mul_pd(_mm256_load_pd(B.iIi), dt)), r0, r1, r2, r3);
+  if ((w & 0x0f) == 0x0f) {
+    _mm256_storeu_pd(P(B.oi[0]), r0);
+    _mm256_storeu_pd(P(B.oi[1]), r1);
+    _mm256_storeu_pd(P(B.oi[2]), r2);
+    _mm256_storeu_pd(P(B.oi[3]), r3);
+  } else {
+    if (w & 0x1) _mm256_storeu_pd(P(B.oi[0]), r0);
+    if (w & 0x2) _mm256_storeu_pd(P(B.oi[1]), r1);
+    if (w & 0x4) _mm256_storeu_pd(P(B.oi[2]), r2);
+    if (w & 0x8) _mm256_storeu_pd(P(B.oi[3]), r3);
+  }
+}
+}  // namespace
+
 __attribute__((target("avx2"))) void colour_avx2(ContactView& v, std::size_t begin,
                                                  std::size_t end, bool sums, double* gd,
                                                  double* gr) {
   char* __restrict vb = reinterpret_cast<char*>(v.v.data());
   LaneBlock* __restrict blk = v.blk.data();
   const int L = v.local_iterations;
-  const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd();
-  auto P = [](char* p) { return reinterpret_cast<double*>(p); };
-  for (std::size_t s = begin; s < end; s += kLanes) {
-    LaneBlock& B = blk[s / kLanes];
-    const std::int32_t* bi = B.oi;  // byte offsets of the bodies
-    const std::int32_t* bj = B.oj;
-    __m256d vix, viy, wi, vjx, vjy, wj;
-    transpose(_mm256_loadu_pd(P(vb + bi[0])), _mm256_loadu_pd(P(vb + bi[1])),
-              _mm256_loadu_pd(P(vb + bi[2])), _mm256_loadu_pd(P(vb + bi[3])), vix, viy, wi);
-    transpose(_mm256_loadu_pd(P(vb + bj[0])), _mm256_loadu_pd(P(vb + bj[1])),
-              _mm256_loadu_pd(P(vb + bj[2])), _mm256_loadu_pd(P(vb + bj[3])), vjx, vjy, wj);
-    const __m256d nx = _mm256_load_pd(B.nx), ny = _mm256_load_pd(B.ny);
-    __m256d un, ut;
-    {
-      const __m256d dvx = _mm256_sub_pd(vjx, vix), dvy = _mm256_sub_pd(vjy, viy);
-      const __m256d tx = _mm256_xor_pd(ny, sign);
-      un = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dvx, nx), _mm256_mul_pd(dvy, ny)),
-                         _mm256_load_pd(B.shift));
-      ut = _mm256_add_pd(
-          _mm256_sub_pd(
-              _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(dvx, tx), _mm256_mul_pd(dvy, nx)),
-                            _mm256_mul_pd(_mm256_load_pd(B.rj), wj)),
-              _mm256_mul_pd(_mm256_load_pd(B.ri), wi)),
-          _mm256_load_pd(B.shift_t));
-    }
-    const __m256d mu = _mm256_load_pd(B.mu);
-    const __m256d rn0 = _mm256_load_pd(B.rn), rt0 = _mm256_load_pd(B.rt);
-    const __m256d inv = _mm256_load_pd(B.inv);
-    __m256d rn = rn0, rt = rt0;
+  double sink[2];
+  std::size_t s = begin;
+  // Two groups at a time: their bodies are distinct (one colour), so gathering both
+  // before scattering either is the same as one after the other.
+  for (; s + 2 * kLanes <= end; s += 2 * kLanes) {
+    LaneBlock& A = blk[s / kLanes];
+    LaneBlock& B = blk[s / kLanes + 1];
+    Parked pa, pb;
+    __m256d una, uta, unb, utb;
+    gather(vb, A, pa, una, uta);
+    gather(vb, B, pb, unb, utb);
+    __m256d rna = _mm256_load_pd(A.rn), rta = _mm256_load_pd(A.rt);
+    __m256d rnb = _mm256_load_pd(B.rn), rtb = _mm256_load_pd(B.rt);
     for (int l = 0; l < L; ++l) {
-      __m256d uhn = un, uht = ut;
-      if (l) {
-        uhn = _mm256_add_pd(un, _mm256_mul_pd(_mm256_load_pd(B.wn), _mm256_sub_pd(rn, rn0)));
-        uht = _mm256_add_pd(ut, _mm256_mul_pd(_mm256_load_pd(B.wt), _mm256_sub_pd(rt, rt0)));
-      }
-      const __m256d g = _mm256_load_pd(B.gamma);
-      const __m256d tn = _mm256_sub_pd(
-          rn, _mm256_mul_pd(g, _mm256_add_pd(uhn, _mm256_mul_pd(mu, _mm256_andnot_pd(sign, uht)))));
-      const __m256d tt = _mm256_sub_pd(rt, _mm256_mul_pd(g, uht));
-      const __m256d at = _mm256_andnot_pd(sign, tt);
-      const __m256d rns = _mm256_mul_pd(_mm256_add_pd(tn, _mm256_mul_pd(mu, at)), inv);
-      const __m256d rts = _mm256_or_pd(_mm256_andnot_pd(sign, _mm256_mul_pd(mu, rns)),
-                                       _mm256_and_pd(sign, tt));
-      const __m256d sep =
-          _mm256_cmp_pd(_mm256_mul_pd(mu, at), _mm256_xor_pd(tn, sign), _CMP_LE_OQ);
-      const __m256d stick = _mm256_cmp_pd(at, _mm256_mul_pd(mu, tn), _CMP_LE_OQ);
-      rn = _mm256_blendv_pd(_mm256_blendv_pd(rns, tn, stick), zero, sep);
-      rt = _mm256_blendv_pd(_mm256_blendv_pd(rts, tt, stick), zero, sep);
+      local_step(A, l == 0, una, uta, rna, rta);
+      local_step(B, l == 0, unb, utb, rnb, rtb);
     }
-    const __m256d dn = _mm256_sub_pd(rn, rn0), dt = _mm256_sub_pd(rt, rt0);
-    if (sums) {
-      alignas(32) double d[4], r[4];
-      _mm256_store_pd(d, _mm256_add_pd(_mm256_mul_pd(dn, dn), _mm256_mul_pd(dt, dt)));
-      _mm256_store_pd(r, _mm256_add_pd(_mm256_mul_pd(rn, rn), _mm256_mul_pd(rt, rt)));
-      gd[(s - begin) / kLanes] = (d[0] + d[1]) + (d[2] + d[3]);
-      gr[(s - begin) / kLanes] = (r[0] + r[1]) + (r[2] + r[3]);
-    }
-    _mm256_store_pd(B.rn, rn);
-    _mm256_store_pd(B.rt, rt);
-    const __m256d px = _mm256_sub_pd(_mm256_mul_pd(dn, nx), _mm256_mul_pd(dt, ny));
-    const __m256d py = _mm256_add_pd(_mm256_mul_pd(dn, ny), _mm256_mul_pd(dt, nx));
-    const unsigned w = B.writes;
-    __m256d r0, r1, r2, r3;
-    if (w & 0xf0) {
-      const __m256d mj = _mm256_load_pd(B.imj);
-      untranspose(_mm256_add_pd(vjx, _mm256_mul_pd(mj, px)), _mm256_add_pd(vjy, _mm256_mul_pd(mj, py)),
-                  _mm256_sub_pd(wj, _mm256_mul_pd(_mm256_load_pd(B.iIj), dt)), r0, r1, r2, r3);
-      if ((w & 0xf0) == 0xf0) {
-        _mm256_storeu_pd(P(vb + bj[0]), r0);
-        _mm256_storeu_pd(P(vb + bj[1]), r1);
-        _mm256_storeu_pd(P(vb + bj[2]), r2);
-        _mm256_storeu_pd(P(vb + bj[3]), r3);
-      } else {
-        if (w & 0x10) _mm256_storeu_pd(P(vb + bj[0]), r0);
-        if (w & 0x20) _mm256_storeu_pd(P(vb + bj[1]), r1);
-        if (w & 0x40) _mm256_storeu_pd(P(vb + bj[2]), r2);
-        if (w & 0x80) _mm256_storeu_pd(P(vb + bj[3]), r3);
-      }
-    }
-    const __m256d mi = _mm256_load_pd(B.imi);
-    untranspose(_mm256_sub_pd(vix, _mm256_mul_pd(mi, px)), _mm256_sub_pd(viy, _mm256_mul_pd(mi, py)),
-                _mm256_sub_pd(wi, _mm256_mul_pd(_mm256_load_pd(B.iIi), dt)), r0, r1, r2, r3);
-    if ((w & 0x0f) == 0x0f) {
-      _mm256_storeu_pd(P(vb + bi[0]), r0);
-      _mm256_storeu_pd(P(vb + bi[1]), r1);
-      _mm256_storeu_pd(P(vb + bi[2]), r2);
-      _mm256_storeu_pd(P(vb + bi[3]), r3);
-    } else {
-      if (w & 0x1) _mm256_storeu_pd(P(vb + bi[0]), r0);
-      if (w & 0x2) _mm256_storeu_pd(P(vb + bi[1]), r1);
-      if (w & 0x4) _mm256_storeu_pd(P(vb + bi[2]), r2);
-      if (w & 0x8) _mm256_storeu_pd(P(vb + bi[3]), r3);
-    }
+    const std::size_t k = (s - begin) / kLanes;
+    scatter(vb, A, pa, rna, rta, sums, sums ? gd + k : sink, sums ? gr + k : sink + 1);
+    scatter(vb, B, pb, rnb, rtb, sums, sums ? gd + k + 1 : sink, sums ? gr + k + 1 : sink + 1);
+  }
+  if (s < end) {
+    LaneBlock& A = blk[s / kLanes];
+    Parked pa;
+    __m256d una, uta;
+    gather(vb, A, pa, una, uta);
+    __m256d rna = _mm256_load_pd(A.rn), rta = _mm256_load_pd(A.rt);
+    for (int l = 0; l < L; ++l) local_step(A, l == 0, una, uta, rna, rta);
+    const std::size_t k = (s - begin) / kLanes;
+    scatter(vb, A, pa, rna, rta, sums, sums ? gd + k : sink, sums ? gr + k : sink + 1);
   }
 }
 
