@@ -261,10 +261,11 @@ def test_pyrunner_hook_gives_the_same_run(runs):
 
 
 def test_snapshot_stress_is_readmes_formula(runs):
-    """Recompute every grain's stress from the snapshot's contacts with README's formula
-    (numpy, independently of yade_scripts.stress) and compare."""
-    r = ok_run(runs, "oed_a", oedometer(), "duration=0.006", "snapshot_times=[0.0005, 0.006]",
-               touching_piston())
+    """At stress_window = 0 a grain's stress is its step's: recompute every grain's stress
+    from the snapshot's contacts with README's formula (numpy, independently of
+    yade_scripts.stress) and compare (tests/test_yade_window.py checks the window means)."""
+    r = ok_run(runs, "oed_tau0", oedometer(), "duration=0.006", "snapshot_times=[0.0005, 0.006]",
+               touching_piston(), "fragmentation.stress_window=0")
     scene = load_scene(oedometer())
     T, rho = scene["thickness"], scene["material.density"]
     grains, contacts = max(r.snapshots.values(), key=lambda gc: len(gc[1]))

@@ -4,19 +4,16 @@ Called after a step's forces and integration (every check_interval steps), by th
 loop or, with `[engine.yade] hook = "pyrunner"`, by a PyRunner at the end of O.engines:
 the same function at the same point of the step.
 
-Check. Only grains with generation < max_generation can break ("candidates"). A screen
-(Breakage.screen) clears the candidates that provably hold; only those it cannot clear are
-re-evaluated with README's formula from their own interactions and omega
-(stress.stress_from_contacts), and a grain breaks if that fails: the decision and
-breakage.csv use the definition. The screen takes each candidate's Love-Weber sum from
-YADE's Shop::getStressLWForEachBody (sum f (x) b / (4/3 pi r^3) per body, one C++ pass over
-the interactions; times 4 r / (3 T) and symmetrised it is README's stress up to the
-omega^2 term). utils.bodyStressTensors() returns exactly that, as one Python Matrix3 per
-body slot: once grains have broken, making and freeing the fragments' objects are a third
-of its cost, so the function is called through ctypes into a buffer read in place
-(LwReader; checked bit for bit against bodyStressTensors() at first use, which is the
-fallback). With one or two candidates among many fragments, their own contacts are read
-instead (cheaper than the pass over every interaction).
+Check. Breakable grains ("candidates"): radius >= fragmentation.min_radius and, when
+fragmentation.max_generation is given, generation < max_generation; fragments are
+candidates again down to min_radius. The criterion reads each grain's stress averaged
+over fragmentation.stress_window (stress_window.py, fed by window_feed.py: README's eq. 4,
+every term averaged, the omega^2 one included). The window holds those means as numpy
+arrays, so the screen (Breakage.screen) is README's index of every live grain itself,
+computed from the window's sums in a few whole-array operations (non-candidates have zero
+coefficients): nothing is bounded, no grain can be cleared that fails; the screen flags
+F >= 1 - 1e-9 (round-off) and the flagged grains are decided by the plain formula
+(stress.principal, failure_index) on their means, which breakage.csv records.
 
 Coulomb-Mohr (s1 >= s2, tension positive), failure index
     F = max(s1, 0)/sigma_t + max(-s2, 0)/sigma_c >= 1,
@@ -36,20 +33,17 @@ erased, then the fragments appended (appending while iterating O.bodies segfault
 increasing parent id, so fragment output ids follow README's order.
 """
 import math
-import operator
-import os
 
 import numpy as np
 
 from comparison import schema as sch
 
 from . import stress as st
-from .lw_sums import LwReader
 from .scene_builder import add_disc, disc_mass
+from .window_feed import mean_stress
 
-SCREEN_SLACK = 1e-9
-DIRECT_SLOTS = 160      # body slots per candidate from which the screen reads contacts
-GLOBAL_WAIT = 64        # checks without stage -1 after it failed by 2x
+# stress terms [C a, C d, C b, C c, q] -> [H, (Ca - Cd)/2, (Cb + Cc)/2]: s1,2 = H +- R
+HALF = np.array([[0.5, 0.5, 0.0, 0.0, 1.0], [0.5, -0.5, 0.0, 0.0, 0.0], [0.0, 0.0, 0.5, 0.5, 0.0]])
 
 
 def failure_index(s1, s2, sigma_t, sigma_c):
@@ -77,228 +71,84 @@ class Breakage:
         self.enabled = bool(scene.has("fragmentation") and scene.get("fragmentation.enabled"))
         self.broken = 0
         self.checks = 0
-        self.skipped = 0
-        self.exact_checks = 0
+        self.failed_checks = 0
+        self.first = None                 # (time, gid) of the first breakage
         self.cand = []
-        self.wait = 0
         if not self.enabled:
             return
         self.sigma_c = scene["material.compressive_strength"]
         self.sigma_t = scene["material.tensile_strength"]
-        self.max_gen = scene["fragmentation.max_generation"]
+        self.max_gen = scene.get("fragmentation.max_generation")      # None: no cap
+        self.min_radius = scene["fragmentation.min_radius"]
         self.mass_mode = scene["fragmentation.mass"]
         self.interval = scene["fragmentation.check_interval"]
         self.pattern = sch.load().pattern(scene["fragmentation.pattern"])
         self.area_fraction = sum(r * r for r, _, _ in self.pattern)
         from yade import utils
-        from yade.minieigenHP import Matrix3, Vector3
+        from yade.minieigenHP import Vector3
         # The fragment geometry, described once in YADE's own clump-template form.
         self.template = utils.clumpTemplate(
             relRadii=[r for r, _, _ in self.pattern],
             relPositions=[Vector3(px, py, 0.0) for _, px, py in self.pattern])
-        self._norm, self._trace = Matrix3.norm, Matrix3.trace
-        self._lw = utils.bodyStressTensors
-        self._ke = utils.kineticEnergy
-        self._fsum = utils.totalForceInVolume      # (sum of |f_x|, |f_y|, |f_z|, avg stiffness)
-        from yade import O
-        self._O = O
-        from . import boot
-        self.reader = LwReader.make(os.path.dirname(boot.YADE_PY.rstrip("/")))
-        self.validated = False
         self.refresh()
 
-    def lw_source(self):
-        """Where the screen's Love-Weber sums came from (run.json)."""
-        if not self.enabled:
-            return None
-        return "Shop::getStressLWForEachBody (ctypes)" if getattr(self, "reader", None) is not None \
-            and self.validated else "bodyStressTensors()"
+    def breakable(self, radius, generation):
+        """The comminution limit and the optional generation cap (reference: fragmentation.cpp)."""
+        if radius < self.min_radius:
+            return False
+        return self.max_gen is None or generation < self.max_gen
 
     # --- candidates -----------------------------------------------------------------
     def refresh(self):
-        """Candidates: live grains with generation < max_generation, by increasing id."""
+        """Candidates (live breakable grains, increasing id) and their live-grain columns."""
         g = self.model.grains
-        self.cand = [i for i in g.live() if g.generation[i] < self.max_gen]
-        T = self.model.thickness
-        self.c_yid = [g.yid[i] for i in self.cand]
-        n = len(self.c_yid)
-        self.c_r = np.array([g.radius[i] for i in self.cand])
-        self.c_m = np.array([g.mass[i] for i in self.cand])
-        self.c_V = math.pi * self.c_r ** 2 * T
-        # s = C * (LW entry), C = 4 r / (3 T); the screen's coefficients per candidate
-        C = 4.0 * self.c_r / (3.0 * T)
-        self.c_Ct = C / self.sigma_t
-        self.c_Cc = C / self.sigma_c
-        self.c_Kmax = float(np.hypot(self.c_Ct, self.c_Cc).max()) if n else 1.0
-        self.c_Ccmax = float(self.c_Cc.max()) if n else 1.0
-        self.c_qt = 1.0 / (self.c_V * self.sigma_t)        # q / sigma_t <= KE * c_qt
-        self.c_qmax = float(self.c_qt.max()) if n else 0.0
-        self.l_qt = self.c_qt.tolist()
-        self.l_Ct, self.l_Cc = self.c_Ct.tolist(), self.c_Cc.tolist()
-        offs = [o for y in self.c_yid for o in (9 * y, 9 * y + 1, 9 * y + 3, 9 * y + 4)]
-        self._gather = operator.itemgetter(*offs) if n else None   # LwReader: 4 plane entries
-        # stage -1 coefficients: k (r + dt v) / (pi r^2 T), k = 1/sigma_t + 1/sigma_c, with
-        # v = (2 KE / m)^(1/2): the largest of k / (pi r T) and of k (2/m)^(1/2) / (pi r^2 T)
-        k = (1 / self.sigma_t + 1 / self.sigma_c) / (math.pi * self.c_r * T)
-        self.c_Smax = float(k.max()) if n else 0.0
-        self.c_Sv = float((k * np.sqrt(2.0 / self.c_m) / self.c_r).max()) if n else 0.0
-        # Reading a candidate's own contacts from Python costs about 35 us (4.5 us a
-        # contact), the C++ pass about 0.15 us per body slot (0.1 us a contact): "direct"
-        # from DIRECT_SLOTS body slots per candidate (a choice of speed only).
-        bodies = self._O.bodies
-        self.slots = len(bodies)                        # erased ones included
-        self.direct = n * DIRECT_SLOTS <= len(bodies)
-        own = [bodies[y] for y in self.c_yid] if self.direct else []
-        self.c_own = [(gid, b.id, b, b.state, 1.0 / V, m / (4 * math.pi * T)) for gid, b, V, m
-                      in zip(self.cand, own, self.c_V.tolist(), self.c_m.tolist())]
-        if n == 1:
-            y0 = self.c_yid[0]
-            self._pick = lambda L: (L[y0],)
-        elif n:
-            self._pick = operator.itemgetter(*self.c_yid)
+        live = g.live()
+        ok = np.array([self.breakable(g.radius[i], g.generation[i]) for i in live], dtype=bool)
+        self.cand = [int(i) for i in live[ok]]
+        self.c_col = np.flatnonzero(ok)
+        self.c_all = bool(ok.all())
+        it, ic = 1.0 / self.sigma_t, 1.0 / self.sigma_c
+        # F = max(s1, 0)/sigma_t + max(-s2, 0)/sigma_c = max(0, x, y, x + y) with
+        # x = it (H + R), y = ic (R - H), s1,2 = H +- R: the rows of MIX @ [H, R]
+        self.mix = np.array([[it, it], [-ic, ic], [it - ic, it + ic]])
 
     # --- the check --------------------------------------------------------------------
-    def check(self):
-        """[(gid, sxx, syy, sxy), ...] of the failing grains, increasing gid."""
+    def check(self, feed):
+        """[(gid, sxx, syy, sxy), ...] of the failing grains, increasing gid (window means)."""
         if not self.cand:
             return []
         self.checks += 1
-        flagged = self.screen()
-        return self._exact(flagged) if flagged else []
+        flagged = self.screen(feed)
+        return self._exact(feed, flagged) if len(flagged) else []
 
-    def screen(self):
-        """Gids of the candidates the screen cannot clear (a superset of the failing ones).
-
-        Direct (one or two candidates among many bodies, see refresh): each candidate's
-        README stress, summed from its own interactions (b.intrs(): real ones) and omega;
-        flagged when F >= 1 - SCREEN_SLACK (the slack covers the round-off against _exact).
-
-        Otherwise bounds, with C = 4 r / (3 T), Ct = C/sigma_t, Cc = C/sigma_c, qt = q/sigma_t.
-        Stage -1 (no per-body data): |sigma - q 1| <= sum over the grain's contacts of
-        |f| |b| / V <= S |b|max / V, S = sum of |f| over all contacts
-        (utils.totalForceInVolume), and |b| <= r + v dt: the contact point is r - depth/2
-        from the centre the step's geometry saw (depth >= 0 on a real contact: the stock
-        laws drop the others), the centre has since moved by vel dt, |vel| <= (2 KE/m)^(1/2).
-        So F <= S (1/sigma_t + 1/sigma_c)(r + v dt)/(pi r^2 T) + qt; it decides while
-        nothing is loaded and is skipped for GLOBAL_WAIT checks after failing by 2x.
-        Then the Love-Weber sums (_norms_traces): with a candidate's [[a, b], [c, d]] in the
-        plane, README's stress is C [[a, (b+c)/2], [(b+c)/2, d]] + q 1, 0 <= q = m w^2/(4 pi T)
-        <= KE / V (KE >= I w^2/2 = m r^2 w^2/4). With h = (a + d)/2 and
-        N = (a^2 + b^2 + c^2 + d^2)^(1/2): |h| <= N/sqrt(2), and Mohr's radius
-        ((a-d)^2 + (b+c)^2)^(1/2)/2 <= (N^2/2 - h^2)^(1/2) = R (2bc <= b^2 + c^2; equal when
-        b = c, i.e. no contact torque: tight in quasi-static states). s1 = C (h + R') + q,
-        s2 = C (h - R') + q with R' <= R, so
-            F <= max(Ct (h + R) + qt, 0) + max(Cc (R - h), 0)                    (stage 1)
-              <= N sqrt(Ct^2 + Cc^2) + qt                                         (stage 0)
-        (both terms: the dot product of (Ct - Cc, Ct + Cc) with (h, R), a vector of norm
-        N/sqrt(2); one term: Ct N or Cc N at most); and when a + d <= -N (h <= -N/2, so
-        R <= N/2 <= -h and s1 <= q), F <= Cc (R - h) + qt <= Cc N + qt (R - h <= N), which
-        clears most loaded (compressed) grains with two comparisons. Stage 0 all at once
-        (max N), then per candidate: stage 0, the compressed case, stage 1."""
-        thr = 1.0 - SCREEN_SLACK
-        if self.direct:
-            return self._own(thr)
-        ke = self._ke()
-        qmax = ke * self.c_qmax
-        if self.wait:
-            self.wait -= 1
-        else:
-            S = self._fsum()[0].sum()                                          # stage -1
-            bound = S * (self.c_Smax + self.c_Sv * self._O.dt * math.sqrt(ke)) + qmax
-            if bound < thr:
-                self.skipped += 1
-                return []
-            if bound > 2.0:
-                self.wait = GLOBAL_WAIT
-        norms, traces = self._norms_traces()
-        lim = (thr - qmax) / self.c_Kmax               # stage 0 clears N < lim ...
-        if max(norms) < lim:                            # ... all at once
+    def screen(self, feed):
+        """Live-grain columns whose index F >= 1 - 1e-9, from the window's sums of the stress
+        terms (F is positively homogeneous: F(sums) = weight F(mean)). Whole-array calls:
+        U = HALF @ terms = [H, (Ca - Cd)/2, (Cb + Cc)/2] (H = (sxx + syy)/2), R = |U[1:]|."""
+        v, _, w = feed.window.totals()
+        if w <= 0.0:
             return []
-        limc = (thr - qmax) / self.c_Ccmax              # compressive case clears N < limc
-        # per candidate, plain Python (on a few dozen candidates 2-10x faster than numpy);
-        # lim, limc use the largest coefficients: exact for equal radii, else conservative
-        ks = [k for k, N in enumerate(norms) if N >= lim]
-        ks = [k for k in ks if norms[k] >= limc or traces[k] + norms[k] > 0]
-        flagged = []
-        for k in ks:                                    # stage 1, with the grain's own C
-            N, h, q = norms[k], 0.5 * traces[k], ke * self.l_qt[k]
-            ct, cc = self.l_Ct[k], self.l_Cc[k]
-            rad = math.sqrt(max(0.5 * N * N - h * h, 0.0))
-            if max(ct * (h + rad) + q, 0.0) + max(cc * (rad - h), 0.0) >= thr:
-                flagged.append(self.cand[k])
-        return flagged
+        cols = None if self.c_all else self.c_col
+        U = HALF @ (v if cols is None else v[:, cols])
+        np.square(U[1:], out=U[1:])
+        np.add(U[1], U[2], out=U[1])
+        np.sqrt(U[1], out=U[1])
+        X = self.mix @ U[:2]
+        thr = (1.0 - 1e-9) * w
+        if X.max(initial=0.0) < thr:
+            return []
+        k = np.flatnonzero(X.max(axis=0) >= thr)
+        return k if cols is None else cols[k]
 
-    def _norms_traces(self):
-        """Each candidate's N and a + d: from LwReader (whose first buffer is compared with
-        bodyStressTensors() whole), else from bodyStressTensors() (Matrix3 norm and trace:
-        the same in the plane, z entries being 0, and never smaller)."""
-        E = self.reader.read(self.slots) if self.reader is not None else None
-        if E is not None and not self.validated:
-            self.validated = list(E) == [M[i, j] for M in self._lw() for j in range(3)
-                                         for i in range(3)]
-            if not self.validated:
-                self.reader = E = None
-        if E is None:
-            Lc = self._pick(self._lw())
-            return list(map(self._norm, Lc)), list(map(self._trace, Lc))
-        v = self._gather(E)
-        a, d = v[::4], v[3::4]
-        return list(map(math.hypot, a, v[1::4], v[2::4], d)), list(map(operator.add, a, d))
-
-    def _own(self, thr):
-        """The direct screen: README's stress from each candidate's own interactions."""
-        flagged = []
-        it, ic = 1.0 / self.sigma_t, 1.0 / self.sigma_c
-        for gid, yid, b, s, iV, cq in self.c_own:
-            p = s.pos
-            px, py = p[0], p[1]
-            mxx = myy = mxy = 0.0          # sum b_x f_x, sum b_y f_y, sum (b_x f_y + b_y f_x)
-            for I in b.intrs():
-                c = I.geom.contactPoint
-                ph = I.phys
-                nf, sf = ph.normalForce, ph.shearForce
-                fx, fy = nf[0] + sf[0], nf[1] + sf[1]           # the force on body 2
-                if I.id1 == yid:
-                    fx, fy = -fx, -fy
-                bx, by = c[0] - px, c[1] - py
-                mxx += bx * fx
-                myy += by * fy
-                mxy += bx * fy + by * fx
-            w = s.angVel[2]
-            h = 0.5 * (mxx + myy) * iV + cq * w * w           # centre of Mohr's circle
-            rad = 0.5 * math.hypot(mxx - myy, mxy) * iV
-            if max(h + rad, 0.0) * it + max(rad - h, 0.0) * ic >= thr:
-                flagged.append(gid)
-        return flagged
-
-    def _exact(self, gids):
-        """README's formula from each flagged grain's own interactions."""
-        from yade import O
-        g, T = self.model.grains, self.model.thickness
-        failing = []
-        for gid in gids:
-            self.exact_checks += 1
-            yid = g.yid[gid]
-            b = O.bodies[yid]
-            p = b.state.pos
-            pts, frc = [], []
-            for I in b.intrs():
-                if not I.isReal:
-                    continue
-                c = I.geom.contactPoint
-                f = I.phys.normalForce + I.phys.shearForce       # on body 2
-                sgn = -1.0 if I.id1 == yid else 1.0
-                pts.append((c[0], c[1]))
-                frc.append((sgn * f[0], sgn * f[1]))
-            k = len(pts)
-            sxx, syy, sxy = st.stress_from_contacts(
-                np.array([[p[0], p[1]]]), [g.radius[gid]], [g.mass[gid]], [b.state.angVel[2]],
-                T, np.zeros(k, dtype=np.int64), np.array(pts).reshape(k, 2),
-                np.array(frc).reshape(k, 2))
-            s1, s2, _ = st.principal(sxx, syy, sxy)
-            if failure_index(s1, s2, self.sigma_t, self.sigma_c)[0] >= 1.0:
-                failing.append((gid, float(sxx[0]), float(syy[0]), float(sxy[0])))
-        return failing
+    def _exact(self, feed, cols):
+        """README's F of each flagged column from its window mean (window_feed.mean_stress)."""
+        gids = feed.gids[cols]
+        sxx, syy, sxy = mean_stress(feed.window.grain_means(cols))
+        s1, s2, _ = st.principal(sxx, syy, sxy)
+        F = failure_index(s1, s2, self.sigma_t, self.sigma_c)
+        k = np.flatnonzero(F >= 1.0)
+        self.failed_checks += bool(len(k))
+        return [(int(gids[i]), float(sxx[i]), float(syy[i]), float(sxy[i])) for i in k]
 
     # --- the replacement --------------------------------------------------------------
     def replace(self, failing, time, writer):
@@ -338,6 +188,8 @@ class Breakage:
                 d_ke += 0.5 * fm * (fv[0] ** 2 + fv[1] ** 2) + 0.25 * fm * fr * fr * w * w
                 d_pe += fm * (abs(gy) * (fy - fr) + abs(gx) * max(W - 2 * fr, 0.0))
             self.broken += 1
+            if self.first is None:
+                self.first = (time, gid)
             writer.breakage(time, gid, x, y, a, g.generation[gid], s1, s2,
                             float(st.s2_angle(phi1)), ids)
         self.refresh()

@@ -2,13 +2,16 @@
 
 Schedule (README): rows for k = 0..floor(duration/interval), each taken at the end of the
 first step whose end time is >= k*interval - dt/2, never before the first step; a snapshot
-at requested time s is taken the same way. A row's forces, contacts and stresses are the
-step's (`solved`: observed before the step's breakages); its grains, broken, mass and
-kinetic energy are after them. Snapshots: grains after (a fragment has zero stress until
-its first step), contacts of the step.
+at requested time s is taken the same way. A row's wall forces and stresses are the
+window means of window_feed.py up to the step (fragmentation.stress_window; the step's own
+values without fragmentation or at stress_window = 0), and its contacts the step's, all
+observed before the step's breakages (`solved`); its grains, broken, mass and kinetic
+energy are after them. Snapshots: grains after (a fragment's window starts empty: zero
+stress until its first step, then the mean ramps up over the window), contacts of the step.
 
-`observe` reads the YADE state once (grains, interactions, wall forces) into numpy arrays;
-rows and snapshot rows are computed from those arrays with stress.py.
+`observe` reads the YADE state once (grains, interactions) into numpy arrays, with each
+grain's stress from its window mean (window_feed.mean_stress); rows and snapshot rows are
+computed from those arrays with stress.py.
 """
 import math
 from dataclasses import dataclass
@@ -16,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import stress as st
+from .window_feed import mean_stress
 
 ROUND = 1e-9   # floor(duration/interval + 1e-9): guards 0.04/1e-4 = 399.999... (as dem2d)
 
@@ -84,8 +88,9 @@ class State:
     sxy: np.ndarray = None
 
 
-def observe(model, time):
-    """Reads grains and real interactions from YADE; computes every grain's stress."""
+def observe(model, time, feed):
+    """Reads grains and real interactions from YADE; every grain's stress from its window
+    mean (feed: window_feed.WindowFeed, pushed this step)."""
     from yade import O
     g = model.grains
     gid = g.live()
@@ -116,8 +121,7 @@ def observe(model, time):
     cp, nrm, f2 = a[:, 2:4], a[:, 4:6], a[:, 6:8]
     radius = np.asarray(g.radius)[gid]
     mass = np.asarray(g.mass)[gid]
-    rows, pts, frc = st.contact_ends(r1, r2, cp, f2)
-    sxx, syy, sxy = st.stress_from_contacts(pos, radius, mass, om, model.thickness, rows, pts, frc)
+    sxx, syy, sxy = mean_stress(feed.grain_means())
     # README orientation: n from i to j, force on j = fn n + ft t, t = (-ny, nx).
     # YADE: normal from body 1 to body 2, f2 the force on body 2; (fn, ft) do not depend
     # on which body is called i, only n does.
@@ -145,27 +149,21 @@ def kinetic_energy(s):
                         + 0.25 * s.mass * s.radius ** 2 * s.omega ** 2))
 
 
-def wall_forces(model):
-    """(piston_y, piston_force, floor, left, right): normal forces the grains exert."""
+def wall_forces(model, feed):
+    """(piston_y, piston_force, floor, left, right): window means of the normal forces the
+    grains exert (window_feed: the drive's own force taken out of the piston's)."""
     from yade import O
-    f = O.forces.f
-    w = model.walls
-    floor = 0.0 - f(w["floor"])[1]          # 0.0 - x: no "-0.0" in the files
-    left = 0.0 - f(w["left"])[0]
-    right = f(w["right"])[0] + 0.0
+    m = feed.wall_means()
+    floor, left, right = (m[k] + 0.0 for k in ("floor", "left", "right"))   # no "-0.0"
     if model.piston is None:
         return None, None, floor, left, right
-    pid = w["piston"]
-    fy = f(pid)[1]
-    if model.piston == "pressure":
-        fy -= O.forces.permF(pid)[1]      # f() includes the drive's persistent force
-    return O.bodies[pid].state.pos[1], fy + 0.0, floor, left, right
+    return O.bodies[model.walls["piston"]].state.pos[1], m["piston"] + 0.0, floor, left, right
 
 
-def row(model, s, solved, broken, unbalanced):
+def row(model, s, solved, broken, unbalanced, feed):
     """One history.csv row (standard columns, then unbalanced_force); s after the step's
     breakages, solved before them (the same object when nothing broke)."""
-    py, pf, floor, left, right = wall_forces(model)
+    py, pf, floor, left, right = wall_forces(model, feed)
     area = model.width * model.thickness
     rev = None
     if model.scene.has("rev"):

@@ -23,11 +23,20 @@ the stiffest two-body contact oscillator the grains can form:
 lagged-velocity leapfrog shares; zeta = 0 gives 2/omega). Oscillators considered, for
 every grain: the pair with an equal grain (m_eff = m/2; for a pair of unequal grains
 omega is lower than for the smaller one's equal pair), the grain on a fixed wall
-(m_eff = m), the grain under the pressure piston (m_eff = m m_p / (m + m_p)), and the
-tangential-rotational mode of each (discs: inverse mass 3/m_eff, stiffness ks). The
+(m_eff = m), the grain under a dynamic piston (pressure: m_eff = m m_p / (m + m_p);
+press: the piston of mass M on its spring k and on the grain, the larger root of
+M m w^4 - (M kn + m (k + kn)) w^2 + k kn = 0, which is kn/m_eff at k = 0, and the press
+alone, w^2 = k/M), and the tangential-rotational mode of each (discs: inverse mass 3/m_eff,
+stiffness ks). The
 coordination (several contacts on one grain) lowers the true limit below this one-contact
 value, by about 1/sqrt(z/2) in a dense packing: `dt_safety` (a fraction of dt_c) covers
 it. dt_c is recomputed after every breakage: the smallest fragment governs.
+
+Wall friction (material.wall_friction, absent: material.friction): the walls get a material
+of their own, the same but for its friction angle, and each law's Ip2 functor a
+`frictAngle` MatchMaker naming the grain-wall pair (all three Ip2 of YADE 2023.02a have
+it; pairs it does not name keep YADE's default, the smaller angle: grain-grain is
+material.friction). tests/test_yade_press_friction.py checks it per law on a sliding disc.
 """
 import math
 
@@ -86,37 +95,46 @@ def oscillator_step(k, m_eff, zeta):
 class Law:
     """One stock law: the YADE material and functors, and its critical step."""
 
-    def __init__(self, name, young, poisson, en, friction, density, reference_stress):
+    def __init__(self, name, young, poisson, en, friction, density, reference_stress,
+                 wall_friction=None):
         if name not in LAWS:
             raise ValueError(f"unknown law {name!r}")
         self.name, self.young, self.poisson, self.en = name, young, poisson, en
         self.friction, self.density = friction, density
+        self.wall_friction = wall_friction          # None: the walls' friction is `friction`
         # mindlin only: Hertz stiffness is taken at the overlap where a grain carries a
         # contact force of reference_stress * (2 r T) (the breaking stress if known).
         self.reference_stress = reference_stress
 
     # --- YADE objects -----------------------------------------------------------------
-    def material(self):
+    def material(self, wall=False):
+        """The grains' material, or (wall=True) the walls': the same but its friction."""
         import yade.wrapper as w
-        phi = math.atan(self.friction)
+        mu = self.wall_friction if wall and self.wall_friction is not None else self.friction
+        phi, label = math.atan(mu), "walls" if wall else "grains"
         if self.name == "viscoelastic":
             # en and et both finite selects YADE's (young, poisson, en) branch: cs = 0.
             return w.ViscElMat(young=self.young, poisson=self.poisson, en=self.en, et=1.0,
-                               frictionAngle=phi, density=self.density, label="grains")
+                               frictionAngle=phi, density=self.density, label=label)
         return w.FrictMat(young=self.young, poisson=self.poisson, frictionAngle=phi,
-                          density=self.density, label="grains")
+                          density=self.density, label=label)
 
-    def functors(self):
-        """(Ip2, Law2) instances."""
+    def functors(self, grain_mat=None, wall_mat=None):
+        """(Ip2, Law2) instances; with wall_friction, Ip2's frictAngle names the grain-wall
+        pair of material ids (grain_mat, wall_mat)."""
         import yade.wrapper as w
         if self.name == "viscoelastic":
-            return w.Ip2_ViscElMat_ViscElMat_ViscElPhys(), w.Law2_ScGeom_ViscElPhys_Basic()
-        if self.name == "cundall-strack":
-            return w.Ip2_FrictMat_FrictMat_FrictPhys(), w.Law2_ScGeom_FrictPhys_CundallStrack()
-        ip2 = w.Ip2_FrictMat_FrictMat_MindlinPhys()
-        if self.en < 1.0:
-            ip2.en = w.MatchMaker(algo="val", val=self.en)
-        return ip2, w.Law2_ScGeom_MindlinPhys_Mindlin()
+            ip2, law2 = w.Ip2_ViscElMat_ViscElMat_ViscElPhys(), w.Law2_ScGeom_ViscElPhys_Basic()
+        elif self.name == "cundall-strack":
+            ip2, law2 = w.Ip2_FrictMat_FrictMat_FrictPhys(), w.Law2_ScGeom_FrictPhys_CundallStrack()
+        else:
+            ip2, law2 = w.Ip2_FrictMat_FrictMat_MindlinPhys(), w.Law2_ScGeom_MindlinPhys_Mindlin()
+            if self.en < 1.0:
+                ip2.en = w.MatchMaker(algo="val", val=self.en)
+        if self.wall_friction is not None and grain_mat is not None:
+            ip2.frictAngle = w.MatchMaker(
+                matches=((grain_mat, wall_mat, math.atan(self.wall_friction)),), algo="min")
+        return ip2, law2
 
     # --- stiffness and damping of the oscillators ----------------------------------------
     def _pair_kn(self, r, wall, thickness):
@@ -136,8 +154,9 @@ class Law:
         nu = self.poisson                      # Mindlin: ks/kn = 2 (1 - nu) / (2 - nu)
         return 2.0 * (1.0 - nu) / (2.0 - nu)
 
-    def critical_step(self, radius, mass, thickness, piston_mass=None):
-        """(dt_c, {oscillator: its step}) over every grain; see the module docstring."""
+    def critical_step(self, radius, mass, thickness, piston_mass=None, press_stiffness=None):
+        """(dt_c, {oscillator: its step}) over every grain; see the module docstring.
+        piston_mass: a dynamic piston's mass; press_stiffness: the press's spring on it."""
         r = np.asarray(radius, dtype=float)
         m = np.asarray(mass, dtype=float)
         if len(r) == 0:
@@ -162,7 +181,13 @@ class Law:
             "pair tangential": oscillator_step(3.0 * ks, m / 2, zeta_t),
             "wall tangential": oscillator_step(3.0 * ks, m, zeta_t),
         }
-        if piston_mass:
+        if piston_mass and press_stiffness:
+            M, k = piston_mass, press_stiffness
+            tr = (k + kn) / M + kn / m
+            w2 = 0.5 * (tr + np.sqrt(np.maximum(tr * tr - 4.0 * k * kn / (M * m), 0.0)))
+            steps["piston normal"] = oscillator_step(w2, 1.0, zeta_piston)
+            steps["press spring"] = oscillator_step(k, M, 0.0)
+        elif piston_mass:
             me = m * piston_mass / (m + piston_mass)
             steps["piston normal"] = oscillator_step(kn, me, zeta_piston)
         mins = {k: float(np.min(v)) for k, v in steps.items()}

@@ -3,9 +3,11 @@
 Discs are spheres moving in the plane (blockedDOFs 'zXY': no z translation, rotation
 about z only) whose mass rho pi r^2 T and inertia m r^2/2 are set by hand (YADE would
 compute 3D sphere values). Walls are utils.wall planes: floor y = 0, left x = 0,
-right x = width, and the optional piston y = y0 (kinematic: state.vel set, not dynamic;
-pressure: a dynamic body of the given mass with only its y translation free, pushed by
-a persistent force p(t) width T, gravity acting on it through NewtonIntegrator).
+right x = width, and the optional piston y = y0 (velocity: kinematic, state.vel set, not
+dynamic; pressure and press: a dynamic body of the given mass with only its y translation
+free, driven by drive.Drive; the press's piston starts at the crosshead's velocity -v).
+The walls have a material of their own (laws.Law.material(wall=True)): the grains' but
+for the friction, material.wall_friction.
 
 YADE body ids are not the output ids: walls come first (YADE ids 0..3), fragments take
 fresh YADE ids. GrainTable keeps the map so that output ids follow README's convention
@@ -72,20 +74,15 @@ class Model:
     gravity: tuple
     walls: dict                      # name -> YADE id
     wall_out: dict                   # YADE id -> output id (negative)
-    piston: str | None               # None, "velocity" or "pressure"
+    piston: str | None               # None, "velocity", "pressure" or "press"
     grains: GrainTable
     material_id: int
     piston_mass: float | None = None
+    press_stiffness: float | None = None
 
     @property
     def piston_id(self):
         return self.walls.get("piston")
-
-    def pressure_force(self, t):
-        """Downward force of the pressure piston's drive at time t (N)."""
-        s = self.scene
-        return (s.get("piston.pressure0", 0.0) + s.get("piston.pressure_rate", 0.0) * t) \
-            * self.width * self.thickness
 
 
 def disc_mass(density, radius, thickness):
@@ -119,17 +116,19 @@ def build(scene, law_params, hook_engine=None):
     T, W = scene["thickness"], scene["box.width"]
     rho = scene["material.density"]
     law = Law(law_params["law"], law_params["young"], law_params["poisson"], law_params["en"],
-              scene["material.friction"], rho, law_params["reference_stress"])
+              scene["material.friction"], rho, law_params["reference_stress"],
+              scene.get("material.wall_friction"))
     mat = O.materials.append(law.material())
+    wall_mat = O.materials.append(law.material(wall=True))
     walls = {}
     for name, pos, axis, sense in (("floor", 0.0, 1, 1), ("left", 0.0, 0, 1), ("right", W, 0, -1)):
-        wall = utils.wall(pos, axis=axis, sense=sense, material=mat)
+        wall = utils.wall(pos, axis=axis, sense=sense, material=wall_mat)
         wall.state.mass = WALL_MASS
         walls[name] = O.bodies.append(wall)
-    control, pmass = None, None
+    control, pmass, kp = None, None, None
     if scene.has("piston"):
         control = scene["piston.control"]
-        p = utils.wall(scene["piston.y0"], axis=1, sense=-1, material=mat)
+        p = utils.wall(scene["piston.y0"], axis=1, sense=-1, material=wall_mat)
         if control == "velocity":
             p.state.vel = Vector3(0.0, -scene["piston.velocity"], 0.0)
             p.state.mass = WALL_MASS
@@ -139,14 +138,18 @@ def build(scene, law_params, hook_engine=None):
             p.state.mass = pmass
             p.state.inertia = Vector3(1.0, 1.0, 1.0)   # unused: rotations blocked
             p.state.blockedDOFs = "xzXYZ"
+            if control == "press":                      # moving with the crosshead
+                kp = scene["piston.stiffness"]
+                p.state.vel = Vector3(0.0, -scene["piston.velocity"], 0.0)
         walls["piston"] = O.bodies.append(p)
     wall_out = {yid: WALL_OUT[name] for name, yid in walls.items()}
     gx, gy = scene["gravity"]
-    model = Model(scene, law, T, W, (gx, gy), walls, wall_out, control, GrainTable(), mat, pmass)
+    model = Model(scene, law, T, W, (gx, gy), walls, wall_out, control, GrainTable(), mat, pmass,
+                  kp)
     g = scene.grains
     for x, y, r in zip(g["x"], g["y"], g["radius"]):
         add_disc(model, float(x), float(y), float(r), rho, 0, -1)
-    ip2, law2 = law.functors()
+    ip2, law2 = law.functors(mat, wall_mat)
     O.engines = [
         w.ForceResetter(),
         w.InsertionSortCollider([w.Bo1_Sphere_Aabb(), w.Bo1_Wall_Aabb()], label="collider"),

@@ -11,7 +11,13 @@ O.engines (iterPeriod = check_interval) instead; the results are identical
 
 The time step is dt_safety times the critical step of laws.Law.critical_step, set at the
 start and after every breakage (never inside a step: YADE adds dt to the time after the
-engines ran).
+engines ran); the stress window's K = round(stress_window/dt) follows it.
+
+Per step: the drive's force (drive.py, at the step's start time), O.step(), the drive's
+work, then the stress window's entry (window_feed.py: every step when K > 1, else only at
+the steps that read it), the criterion on the window means every check_interval steps,
+rows and snapshots. `hook_share` in run.json is the CPU share of the window's feed plus the
+criterion and the replacement.
 """
 import builtins
 import math
@@ -22,8 +28,10 @@ from comparison.runio import RunWriter
 
 from . import history as hist
 from .breakage import Breakage
+from .drive import Drive
 from .scene_builder import build
 from .stability import FACTOR, Monitor, escaped
+from .window_feed import WindowFeed
 
 HOOK_NAME = "_yade_scripts_breakage_hook"
 CHECK_EVERY = 16        # steps between energy checks
@@ -52,59 +60,79 @@ class Run:
         live = g.live()
         r = [g.radius[i] for i in live]
         mass = [g.mass[i] for i in live]
-        dtc, parts = m.law.critical_step(r, mass, m.thickness, m.piston_mass)
+        dtc, parts = m.law.critical_step(r, mass, m.thickness, m.piston_mass, m.press_stiffness)
         if not math.isfinite(dtc):        # no grain left: any step will do
             dtc = self.dts[-1] / self.params["dt_safety"] if self.dts else 1e-6
         dt = self.params["dt_safety"] * dtc
         O.dt = dt
         self.dts.append(dt)
         self.critical = (dtc, min(parts, key=parts.get) if parts else "")
+        if getattr(self, "feed", None) is not None:
+            self.feed.window.set_step(dt)
+            self.ks.append(self.feed.window.k)
         return dt
 
     # --- the hook -------------------------------------------------------------------------
-    def hook(self, t_end):
+    def feed_window(self, dt, step_id):
         t0 = _time.process_time()
-        failing = self.brk.check()
+        self.feed.push(dt, step_id)
+        self.hook_seconds += _time.process_time() - t0
+
+    def hook(self, t_end, dt, step_id):
+        """The window's entry of the step, then the criterion on the window means."""
+        t0 = _time.process_time()
+        self.feed.push(dt, step_id)
+        failing = self.brk.check(self.feed)
         if failing:
-            if t_end + 0.5 * self.dt_now >= self.t_next:
+            if t_end + 0.5 * dt >= self.t_next:
                 # a row is due: its forces and stresses are this step's, before its
                 # breakages erase the parents (README; dem2d does the same)
-                self.pre = hist.observe(self.model, t_end)
+                self.pre = hist.observe(self.model, t_end, self.feed)
+            if self.brk.first is None:
+                self.first_piston_force = self.feed.wall_means()["piston"]
             d_ke, d_pe = self.brk.replace(failing, t_end, self.writer)
+            self.feed.broken([gid for gid, *_ in failing])
             self.monitor.on_breakage(d_ke, d_pe)
             self.broke = True
         self.hook_seconds += _time.process_time() - t0
 
     def _pyrunner_hook(self):
         from yade import O
-        self.hook(O.time + O.dt)
+        # inside O.step(): O.time is still the step's start; O.iter counts the steps done
+        if O.iter % self.ci == self.ci - 1 and self.brk.cand:
+            self.hook(O.time + O.dt, O.dt, O.iter + 1)
+        elif self.feed.window.every_step:
+            self.feed_window(O.dt, O.iter + 1)
 
     # --- main ---------------------------------------------------------------------------
     def execute(self):
         """Runs the scene; returns the exit status (0 ok, 3 unstable)."""
         from yade import O, utils
-        from yade.minieigenHP import Vector3
         import yade.wrapper as w
         scene, params = self.scene, self.params
         frag_on = bool(scene.has("fragmentation") and scene.get("fragmentation.enabled"))
-        ci = scene["fragmentation.check_interval"] if frag_on else 0
+        self.ci = ci = scene["fragmentation.check_interval"] if frag_on else 0
+        # the reference's window exists with fragmentation only (else the step's values)
+        tau = scene["fragmentation.stress_window"] if frag_on else 0.0
         use_runner = frag_on and params["hook"] == "pyrunner"
         runner = None
         if use_runner:
             main = sys.modules["__main__"].__dict__
             main[HOOK_NAME] = builtins.__dict__[HOOK_NAME] = self._pyrunner_hook
-            runner = w.PyRunner(command=f"{HOOK_NAME}()", iterPeriod=ci, label="breakage")
-            runner.iterLast = -1            # fires on steps ci, 2 ci, ... (1-based)
+            runner = w.PyRunner(command=f"{HOOK_NAME}()", iterPeriod=1, label="breakage")
         self.model = model = build(scene, params, runner)
         self.brk = brk = Breakage(model)
-        self.monitor = mon = Monitor(model)
+        self.drive = drive = Drive(model)
+        self.monitor = mon = Monitor(model, drive)
         sched = hist.Schedule(scene)
         self.broke = False
+        self.feed, self.ks = None, []
         dt0 = self.set_dt()
+        self.feed = feed = WindowFeed(model, drive, tau, dt0)
+        self.ks.append(feed.window.k)
+        self.first_piston_force = None
         status, message, steps = "ok", "", 0
         pid = model.piston_id
-        pressure = model.piston == "pressure"
-        setperm = O.forces.setPermF
         step = O.step
         t_next = self.t_next = sched.next_time()
         self.pre = None
@@ -115,21 +143,24 @@ class Run:
             if params["threads"] > 1:
                 writer.warn(f"[engine.yade] threads = {params['threads']}: YADE runs with "
                             f"several threads are not bit-reproducible")
+            every = feed.window.every_step
             while not sched.done:
-                dt = self.dt_now = O.dt
-                drive = 0.0
-                if pressure:
-                    drive = model.pressure_force(O.time)
-                    setperm(pid, Vector3(0.0, -drive, 0.0))
+                dt = O.dt
+                drive.before_step(O.time)
                 step()
                 steps += 1
-                mon.after_step(dt, drive)
-                if ci and not use_runner and steps % ci == 0 and brk.cand:
-                    self.hook(O.time)
+                mon.after_step(dt)
+                t = O.time
+                if use_runner:
+                    pass
+                elif ci and steps % ci == 0 and brk.cand:
+                    self.hook(t, dt, steps)
+                elif every:
+                    self.feed_window(dt, steps)
                 if self.broke:
                     self.broke = False
                     self.set_dt()
-                t = O.time
+                    every = feed.window.every_step
                 due = t + 0.5 * dt >= t_next
                 if due or steps % CHECK_EVERY == 0:
                     why = mon.check()
@@ -138,16 +169,19 @@ class Run:
                         break
                 if not due:
                     continue
+                feed.push(dt, steps)               # K = 1: read now (no-op when pushed)
                 nrows, snaps = sched.take(t, dt)
-                state = hist.observe(model, t)
+                state = hist.observe(model, t, feed)
                 solved, self.pre = self.pre or state, None
+
                 py = O.bodies[pid].state.pos[1] if pid is not None else None
                 why = escaped(model, state, py)
                 if why:
                     status, message = "unstable", why
                     break
                 if nrows:
-                    values = hist.row(model, state, solved, brk.broken, utils.unbalancedForce())
+                    values = hist.row(model, state, solved, brk.broken, utils.unbalancedForce(),
+                                      feed)
                     for _ in range(nrows):
                         writer.history(values)
                 for s in snaps:
@@ -168,9 +202,23 @@ class Run:
                 "check_interval": ci, "hook_cpu_seconds": self.hook_seconds,
                 "loop_wall_seconds": wall, "loop_cpu_seconds": cpu,
                 "hook_share": self.hook_seconds / cpu if cpu > 0 else 0.0,
-                "breakage_checks": brk.checks, "checks_decided_globally": brk.skipped,
-                "exact_checks": brk.exact_checks,
-                "lw_source": brk.lw_source(),
+                "breakage_checks": brk.checks, "checks_with_failures": brk.failed_checks,
+                "lw_source": feed.source(),
+                "stress_window": tau, "window_weights": "dt",
+                "window_steps_initial": self.ks[0], "window_steps_min": min(self.ks),
+                "window_steps_max": max(self.ks),
+                "min_radius": brk.min_radius if frag_on else None,
+                "max_generation": brk.max_gen if frag_on else None,
+                "wall_friction": model.law.wall_friction if model.law.wall_friction is not None
+                else model.law.friction,
+                "press_stiffness": model.press_stiffness,
+                "piston_mass": model.piston_mass,
+                "first_breakage_time": brk.first[0] if brk.first else None,
+                "first_breakage_id": int(brk.first[1]) if brk.first else None,
+                "first_breakage_piston_stress":
+                    self.first_piston_force / (model.width * model.thickness)
+                    if self.first_piston_force is not None and pid is not None else None,
+                "spin_source": feed.spin.source(),
                 "max_kinetic_energy": mon.ke_max, "energy_bound_factor": FACTOR,
                 "min_velocity_correlation": mon.r_min,
                 "velocity_correlation_test": mon.osc_test,

@@ -6,11 +6,12 @@ can still look plausible. A stable run obeys, at every step,
 
     KE(t) <= KE(0) + W_piston(t) + B_gravity + B_breakage(t)
 
-(KE of the grains and of a pressure-driven piston; every contact law here stores or
-dissipates energy, never creates it): W_piston is the work done on the system by the
-piston (kinematic: sum of f_y v dt over the steps, f_y the grains' push; pressure: the
-drive's work -P dy), B_gravity the most potential energy gravity can release (each grain
-falling to the floor and crossing the box, the piston falling to the floor), B_breakage
+(KE of the grains and of a dynamic piston; every contact law here stores or dissipates
+energy, never creates it): W_piston is the work the drive puts in (drive.Drive: kinematic
+sum of f_y v dt over the steps, f_y the grains' push; pressure the drive's work -P dy;
+press the crosshead's work on the spring), B_gravity the most potential energy gravity can
+release (each grain falling to the floor and crossing the box, a pressure piston falling
+to the floor; the press carries its piston's weight), B_breakage
 the kinetic and potential-bound increases at breakages (a "conserve" replacement may
 add a little). The run is declared unstable when KE exceeds FACTOR times the bound (plus
 a floor of 1e-12 J), or is not finite. FACTOR = 2 leaves room for the leapfrog's energy
@@ -54,7 +55,7 @@ OSC_MIN = 0.5          # R below this on two samples running: step-scale oscilla
 
 
 class Monitor:
-    def __init__(self, model):
+    def __init__(self, model, drive):
         from yade import O
         self.model = model
         gx, gy = model.gravity
@@ -65,17 +66,13 @@ class Monitor:
         W = model.width
         self.bound = float(np.sum(m * (abs(gy) * np.maximum(y - r, 0.0)
                                        + abs(gx) * np.maximum(W - 2 * r, 0.0))))
-        self.pid = model.piston_id
+        self.drive = drive
         if model.piston == "pressure":
             self.bound += model.piston_mass * math.hypot(gx, gy) * model.scene["piston.y0"]
         from yade import utils
         self._ke = utils.kineticEnergy
         self.ke0 = self._ke()
-        self.work = 0.0
-        self._f = O.forces.f
         self._bodies = O.bodies
-        self.v = model.scene["piston.velocity"] if model.piston == "velocity" else 0.0
-        self.y_prev = self._bodies[self.pid].state.pos[1] if model.piston == "pressure" else 0.0
         self.ke_max = self.ke0
         self.steps = 0
         self.v0 = None                  # {yade id: (vx, vy, w)} at the sample's first step
@@ -112,17 +109,16 @@ class Monitor:
                 self.r_min = r if self.r_min is None else min(self.r_min, r)
                 self.low = self.low + 1 if r < OSC_MIN else 0
 
-    def after_step(self, dt, drive_force):
-        """Accumulates the piston's work over the step just done; samples R."""
+    @property
+    def work(self):
+        return self.drive.work
+
+    def after_step(self, dt):
+        """Accumulates the drive's work over the step just done; samples R."""
         self.steps += 1
         if self.steps % OSC_EVERY < 2:
             self._sample()
-        if self.model.piston == "velocity":
-            self.work += self._f(self.pid)[1] * self.v * dt
-        elif self.model.piston == "pressure":
-            y = self._bodies[self.pid].state.pos[1]
-            self.work -= drive_force * (y - self.y_prev)
-            self.y_prev = y
+        self.drive.after_step(dt)
 
     def on_breakage(self, d_ke, d_pe):
         self.bound += max(d_ke, 0.0) + max(d_pe, 0.0)
