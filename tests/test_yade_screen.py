@@ -9,8 +9,8 @@ its own record by the rule written out (the newest entries spanning K dt - dt/2,
 before a grain's birth) and compares it with the window's; then, for each candidate with
 README's index F > 0 on that mean, it scales both strengths by F so that the grain sits
 exactly at failure: the screen must flag it, must not flag it with strengths 1e-7 above
-(it computes F, to round-off), and the same probes with the screen's coefficients shrunk
-by 20 % must miss grains. LwReader's buffer must equal bodyStressTensors() and the spin
+(it computes F, to round-off), and the same probes with the screen's index or its
+pre-bound shrunk by 20 % must miss grains. LwReader's buffer must equal bodyStressTensors() and the spin
 reader Python's angVel, bit for bit.
 """
 import json
@@ -39,7 +39,7 @@ from yade import O, utils
 from yade_scripts import breakage as bk, stress as st, window_feed as wf
 from yade_scripts.stress_window import window_steps
 from yade_scripts.simulation import Run
-SHRINK = 0.8 if mode == "mutate" else 1.0
+SHRINK = 0.8 if mode.startswith("mutate") else 1.0
 TAU = scene["fragmentation.stress_window"]
 res = {"states": 0, "tested": 0, "missed": [], "not_tight": [], "f_max": 0.0,
        "mean_err": 0.0, "reader_differs": 0, "spin_differs": 0, "breakages_seen": 0,
@@ -87,7 +87,10 @@ wf.WindowFeed.push = push
 def screen(brk, feed, scale, shrink=1.0):
     brk.sigma_t, brk.sigma_c = keep[0] * scale, keep[1] * scale
     brk.refresh()
-    brk.mix *= shrink
+    if mode == "mutate_bound":             # a pre-bound 20 % low
+        brk.bound *= shrink
+    else:                                  # an index 20 % low
+        brk.mix *= shrink
     return set(int(feed.gids[c]) for c in brk.screen(feed))
 
 def probe(brk, feed):
@@ -172,7 +175,8 @@ def test_window_means_and_screen_on_real_states(tmp_path):
     assert r["reader_differs"] == 0 and r["spin_differs"] == 0, r
 
 
-def test_a_screen_that_underestimates_is_caught(tmp_path):
-    r = probe_run(tmp_path, "mutate", 0.002, 50)
+@pytest.mark.parametrize("mode", ["mutate", "mutate_bound"])
+def test_a_screen_that_underestimates_is_caught(tmp_path, mode):
+    r = probe_run(tmp_path, mode, 0.002, 50)
     assert r["tested"] >= 100
     assert len(r["missed"]) > 0

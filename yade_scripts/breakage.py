@@ -44,6 +44,8 @@ from .window_feed import mean_stress
 
 # stress terms [C a, C d, C b, C c, q] -> [H, (Ca - Cd)/2, (Cb + Cc)/2]: s1,2 = H +- R
 HALF = np.array([[0.5, 0.5, 0.0, 0.0, 1.0], [0.5, -0.5, 0.0, 0.0, 0.0], [0.0, 0.0, 0.5, 0.5, 0.0]])
+_max = np.maximum.reduce          # ndarray.max without its Python wrapper
+PREBOUND_DIRECTIONS = 16          # the screen's polyhedral pre-bound: 1/cos(pi/16) = 2 % loose
 
 
 def failure_index(s1, s2, sigma_t, sigma_c):
@@ -71,6 +73,7 @@ class Breakage:
         self.enabled = bool(scene.has("fragmentation") and scene.get("fragmentation.enabled"))
         self.broken = 0
         self.checks = 0
+        self.full_screens = 0
         self.failed_checks = 0
         self.first = None                 # (time, gid) of the first breakage
         self.cand = []
@@ -111,6 +114,13 @@ class Breakage:
         # F = max(s1, 0)/sigma_t + max(-s2, 0)/sigma_c = max(0, x, y, x + y) with
         # x = it (H + R), y = ic (R - H), s1,2 = H +- R: the rows of MIX @ [H, R]
         self.mix = np.array([[it, it], [-ic, ic], [it - ic, it + ic]])
+        # The pre-bound: R <= max_j (dA cos t_j + dB sin t_j) / cos(pi/M), t_j = 2 pi j/M
+        # (the nearest direction is within pi/M of (dA, dB)), so each of x, y, x + y is at
+        # most the largest of M forms linear in the terms: F <= max(0, BOUND @ terms).
+        t = 2.0 * math.pi * np.arange(PREBOUND_DIRECTIONS) / PREBOUND_DIRECTIONS
+        proj = (np.outer(np.cos(t), HALF[1]) + np.outer(np.sin(t), HALF[2])) \
+            / math.cos(math.pi / PREBOUND_DIRECTIONS)
+        self.bound = np.concatenate([h * HALF[0] + r * proj for h, r in self.mix])
 
     # --- the check --------------------------------------------------------------------
     def check(self, feed):
@@ -123,21 +133,26 @@ class Breakage:
 
     def screen(self, feed):
         """Live-grain columns whose index F >= 1 - 1e-9, from the window's sums of the stress
-        terms (F is positively homogeneous: F(sums) = weight F(mean)). Whole-array calls:
-        U = HALF @ terms = [H, (Ca - Cd)/2, (Cb + Cc)/2] (H = (sxx + syy)/2), R = |U[1:]|."""
+        terms (F is positively homogeneous: F(sums) = weight F(mean)). Whole-array calls
+        (each costs microseconds in the loop, however few the grains): first the
+        polyhedral pre-bound (one product, 2 % above F: it clears every candidate unless
+        one is within 2 % of failing), then F itself: U = HALF @ terms =
+        [H, (Ca - Cd)/2, (Cb + Cc)/2], R = hypot(U1, U2), MIX @ [H, R]."""
         v, _, w = feed.window.totals()
         if w <= 0.0:
             return []
         cols = None if self.c_all else self.c_col
-        U = HALF @ (v if cols is None else v[:, cols])
-        np.square(U[1:], out=U[1:])
-        np.add(U[1], U[2], out=U[1])
-        np.sqrt(U[1], out=U[1])
-        X = self.mix @ U[:2]
+        vc = v if cols is None else v[:, cols]
         thr = (1.0 - 1e-9) * w
-        if X.max(initial=0.0) < thr:
+        if _max(self.bound @ vc, axis=None) < thr:      # the pre-bound clears them all
             return []
-        k = np.flatnonzero(X.max(axis=0) >= thr)
+        self.full_screens += 1
+        U = HALF @ vc
+        np.hypot(U[1], U[2], out=U[1])
+        X = self.mix @ U[:2]
+        if _max(X, axis=None) < thr:
+            return []
+        k = np.flatnonzero(_max(X, axis=0) >= thr)
         return k if cols is None else cols[k]
 
     def _exact(self, feed, cols):

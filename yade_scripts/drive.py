@@ -24,6 +24,8 @@ energy are fed by it; gravity and its cancelling force do no net work).
 class Drive:
     def __init__(self, model):
         from yade import O
+        from yade.minieigenHP import Vector3
+        self._vec = Vector3
         self.kind = model.piston
         self.pid = model.piston_id
         s = model.scene
@@ -35,7 +37,8 @@ class Drive:
         self.weight = -self.mass * model.gravity[1] if self.kind == "press" else 0.0
         self.p0 = s.get("piston.pressure0", 0.0)
         self.rate = s.get("piston.pressure_rate", 0.0)
-        self._f, self._set, self._bodies = O.forces.f, O.forces.setPermF, O.bodies
+        self._f, self._set = O.forces.f, O.forces.setPermF
+        self._state = O.bodies[self.pid].state if self.kind is not None else None
         self.perm = 0.0                   # the persistent force set for the current step
         self.work = 0.0
         self.y_prev = self.piston_y()
@@ -45,7 +48,7 @@ class Drive:
         return self.kind in ("pressure", "press")
 
     def piston_y(self):
-        return self._bodies[self.pid].state.pos[1] if self.kind is not None else None
+        return self._state.pos[1] if self.kind is not None else None
 
     def crosshead_y(self, t):
         return self.y0 - self.v * t
@@ -59,12 +62,11 @@ class Drive:
         if self.kind == "pressure":
             F = -self.pressure_force(t)
         elif self.kind == "press":
-            F = self.k * (self.crosshead_y(t) - self._bodies[self.pid].state.pos[1]) + self.weight
+            F = self.k * (self.y0 - self.v * t - self._state.pos[1]) + self.weight
         else:
             return
-        from yade.minieigenHP import Vector3
         self.perm = F
-        self._set(self.pid, Vector3(0.0, F, 0.0))
+        self._set(self.pid, self._vec(0.0, F, 0.0))
 
     def after_step(self, dt):
         """Adds the work put in over the step just done."""

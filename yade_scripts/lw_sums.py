@@ -94,9 +94,11 @@ class LwSource:
         self.reader = None
         return self._public()
 
-    def entries(self):
-        """(4, n) entries [a, d, b, c] of the chosen bodies."""
-        return self.flat().take(self.idx)
+    def entries(self, out=None):
+        """(4, n) entries [a, d, b, c] of the chosen bodies (into out, contiguous)."""
+        if out is None:
+            return self.flat().take(self.idx)
+        return np.take(self.flat(), self.idx, out=out, mode="clip")   # clip: no buffering
 
     def source(self):
         return ("Shop::getStressLWForEachBody (ctypes)" if self.reader is not None and self.validated

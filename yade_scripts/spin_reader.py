@@ -88,12 +88,17 @@ class SpinReader:
         self.view = np.frombuffer((ctypes.c_double * span).from_address(base), dtype=np.float64)
         self.idx = (addrs - base) // 8
 
-    def omega(self):
-        """(n,) angular velocities about z of the chosen grains, now."""
+    def omega(self, out=None):
+        """(n,) angular velocities about z of the chosen grains, now (into out)."""
         if self.fast and self.yids:
-            return self.view.take(self.idx)
+            if out is None:
+                return self.view.take(self.idx)
+            return np.take(self.view, self.idx, out=out, mode="clip")    # clip: no buffering
         b = self.bodies
-        return np.array([b[y].state.angVel[2] for y in self.yids], dtype=float)
+        w = np.array([b[y].state.angVel[2] for y in self.yids], dtype=float)
+        if out is not None:
+            out[...] = w
+        return w
 
     def source(self):
         return "State memory (ctypes, checked)" if self.fast else "Python (state.angVel)"

@@ -23,7 +23,8 @@ calls (each costs microseconds however small the array): the step's values `x` =
 [grain block (WIDTH, n) row-major | 4 wall forces], n the live grains in increasing id. A
 grain's column holds its eq.-4 stress terms [C a, C d, C b, C c, q]: C = 4 r / (3 T) times
 the plane entries (a, b; c, d) of its Love-Weber sum (stress = sym of that + q 1) and
-q = m omega^2 / (4 pi T). Walls: [piston, floor, left, right]. K > 1 keeps a ring of
+q = m omega^2 / (4 pi T), filled raw ([a, d, b, c, omega^2]) and scaled in the push by
+`scale` (one multiplication with the weight dt). Walls: [piston, floor, left, right]. K > 1 keeps a ring of
 the held weighted copies dt x (it grows when dt shrinks) and their running sum, summed
 afresh once every K pushes (round-off drift; O(n) a step on average). `follow` drops the
 columns of broken grains and appends zero columns for their fragments (a fragment's
@@ -56,6 +57,13 @@ class StressWindow:
         self.n, self.x = n, x
         self.grain_block = x[:WIDTH * n].reshape(WIDTH, n)     # a view: fill it in place
         self.wall_block = x[WIDTH * n:]
+        self.set_scale(np.ones(len(x)))
+
+    def set_scale(self, scale):
+        """Factors turning the filled raw values into the terms (C for the Love-Weber
+        entries, m / (4 pi T) for omega^2, 1 for the walls), flat like x."""
+        self.scale = np.asarray(scale, dtype=float)
+        self._scale_dt, self._dt = None, None
 
     def _alloc(self, k):
         self.ring = np.zeros((k + 1, len(self.x))) if k > 1 else None
@@ -102,7 +110,7 @@ class StressWindow:
             self.k = k
             return
         if k > 1:                                     # K was 1: start with the last entry
-            last, last_dt = self.x * self.ring_dt[0], self.ring_dt[0]
+            last, last_dt = self.x * self.ring_dt[0], self.ring_dt[0]   # x was scaled
             held = self.count
             self.k = k
             self._alloc(k)
@@ -130,16 +138,19 @@ class StressWindow:
         drops the oldest entries the window no longer needs."""
         self.pushes += 1
         self.pushed_at = step_id
-        if self.ring is None:                         # K = 1: x is the mean
+        if self.ring is None:                         # K = 1: x (scaled) is the mean
+            self.x *= self.scale
             self.ring_dt[0] = self.dt_sum = dt
             self.count = 1
             return
         if self.count == len(self.ring_dt):
             self._grow()
+        if dt != self._dt:
+            self._scale_dt, self._dt = self.scale * dt, dt
         cap = len(self.ring_dt)
         s = self.head
         slot = self.ring[s]
-        np.multiply(self.x, dt, out=slot)
+        np.multiply(self.x, self._scale_dt, out=slot)
         self.sums += slot
         self.ring_dt[s] = dt
         self.dt_sum += dt

@@ -5,7 +5,8 @@ and the normal forces the grains exert on the four walls.
 With K > 1 (stress_window > 0) the simulation pushes every step; with K = 1 only at the
 steps the window is read (criterion checks, history rows, snapshots). Each grain enters
 with its eq.-4 stress terms (stress_window.py): C [a, d, b, c] (C = 4 r / 3 T, the plane
-entries of YADE's sum f (x) b / (4/3 pi r^3)) and q = m omega^2 / (4 pi T); its mean stress
+entries of YADE's sum f (x) b / (4/3 pi r^3)) and q = m omega^2 / (4 pi T), filled raw
+[a, d, b, c, omega^2] and scaled by the window (StressWindow.scale); its mean stress
 is README's eq. 4 averaged over the window term by term (mean_stress): sym(mean C LW),
 the alpha term removing the antisymmetric part at every step so also from the mean, plus
 mean(q) 1.
@@ -43,9 +44,10 @@ class WindowFeed:
         self.spin.set_bodies(yids)
         r = np.asarray(g.radius, dtype=float)[self.gids]
         m = np.asarray(g.mass, dtype=float)[self.gids]
-        self.coef = np.empty((WIDTH, len(yids)))       # x = coef * [a, d, b, c, omega^2]
-        self.coef[:4] = 4.0 * r / (3.0 * T)
-        self.coef[Q] = m / (4.0 * math.pi * T)
+        coef = np.empty((WIDTH, len(yids)))            # terms = coef * [a, d, b, c, omega^2]
+        coef[:4] = 4.0 * r / (3.0 * T)
+        coef[Q] = m / (4.0 * math.pi * T)
+        self.window.set_scale(np.concatenate([coef.ravel(), np.ones(4)]))
 
     def broken(self, gids):
         """After a step's breakages (the parents gids left, their fragments appended)."""
@@ -65,9 +67,9 @@ class WindowFeed:
         win.wall_block[:] = (self.drive.piston_force() if self.has_piston else 0.0,
                              -f(fl)[1], -f(le)[0], f(ri)[0])
         gb = win.grain_block
-        gb[:4] = self.lw.entries()
-        np.square(self.spin.omega(), out=gb[Q])
-        gb *= self.coef
+        self.lw.entries(out=gb[:4])
+        w = self.spin.omega(out=gb[Q])
+        np.square(w, out=w)
         win.push(dt, step_id)
 
     def columns(self, gids):
