@@ -10,8 +10,8 @@ before a grain's birth) and compares it with the window's; then, for each candid
 README's index F > 0 on that mean, it scales both strengths by F so that the grain sits
 exactly at failure: the screen must flag it, must not flag it with strengths 1e-7 above
 (it computes F, to round-off), and the same probes with the screen's index or its
-pre-bound shrunk by 20 % must miss grains. LwReader's buffer must equal bodyStressTensors() and the spin
-reader Python's angVel, bit for bit.
+pre-bound shrunk by 20 % must miss grains. LwReader's buffer must equal
+bodyStressTensors() and the spin reader Python's angVel, bit for bit.
 """
 import json
 import subprocess

@@ -101,5 +101,5 @@ class LwSource:
         return np.take(self.flat(), self.idx, out=out, mode="clip")   # clip: no buffering
 
     def source(self):
-        return ("Shop::getStressLWForEachBody (ctypes)" if self.reader is not None and self.validated
-                else "bodyStressTensors()")
+        fast = self.reader is not None and self.validated
+        return "Shop::getStressLWForEachBody (ctypes)" if fast else "bodyStressTensors()"

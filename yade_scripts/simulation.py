@@ -206,7 +206,8 @@ class Run:
                 "checks_with_failures": brk.failed_checks,
                 "lw_source": feed.source(),
                 "stress_window": tau,
-                "window_rule": "dt-weighted mean of the newest steps spanning K dt - dt/2, K = round(tau/dt)",
+                "window_rule": "dt-weighted mean of the newest steps spanning K dt - dt/2, "
+                               "K = round(tau/dt)",
                 "window_steps_initial": self.ks[0], "window_steps_min": min(self.ks),
                 "window_steps_max": max(self.ks),
                 "min_radius": brk.min_radius if frag_on else None,

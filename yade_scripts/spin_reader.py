@@ -1,4 +1,4 @@
-"""The grains' angular velocities, one numpy gather a step (the omega^2 term of eq. 4 in the window).
+"""The grains' angular velocities in one numpy gather a step (eq. 4's omega^2 term in the window).
 
 YADE 2023.02a has no bulk accessor for body states: `b.state.angVel[2]` costs about 1 us a
 grain from Python, as much as the physics of a small packing, every step. Each State is a
@@ -17,7 +17,7 @@ import ctypes
 
 import numpy as np
 
-INSTANCE_HOLDER = 40      # CPython 3.11 boost.python instance: VAR_HEAD (24), dict, weakrefs, holder
+INSTANCE_HOLDER = 40      # CPython 3.11 boost.python instance: VAR_HEAD (24), dict, weakrefs
 HOLDER_POINTER = 16       # pointer_holder<shared_ptr<State>>: vtable, next, then the pointer
 SCAN = 512                # bytes of a State searched for the sentinels (offsets ~150-200 here)
 

@@ -24,11 +24,11 @@ calls (each costs microseconds however small the array): the step's values `x` =
 grain's column holds its eq.-4 stress terms [C a, C d, C b, C c, q]: C = 4 r / (3 T) times
 the plane entries (a, b; c, d) of its Love-Weber sum (stress = sym of that + q 1) and
 q = m omega^2 / (4 pi T), filled raw ([a, d, b, c, omega^2]) and scaled in the push by
-`scale` (one multiplication with the weight dt). Walls: [piston, floor, left, right]. K > 1 keeps a ring of
-the held weighted copies dt x (it grows when dt shrinks) and their running sum, summed
-afresh once every K pushes (round-off drift; O(n) a step on average). `follow` drops the
-columns of broken grains and appends zero columns for their fragments (a fragment's
-window starts empty). Pure numpy, no YADE.
+`scale` (one multiplication with the weight dt). Walls: [piston, floor, left, right].
+K > 1 keeps a ring of the held weighted copies dt x (it grows when dt shrinks) and their
+running sum, summed afresh once every K pushes (round-off drift; O(n) a step on average).
+`follow` drops the columns of broken grains and appends zero columns for their fragments
+(a fragment's window starts empty). Pure numpy, no YADE.
 """
 import math
 
