@@ -15,6 +15,10 @@ add_compile_options(-Wall -Wextra)
 
 find_package(tomlplusplus REQUIRED)   # Debian libtomlplusplus-dev (compiled library)
 find_package(GTest REQUIRED)          # Debian libgtest-dev
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # Debian libeigen3-dev: sparse LU of Newton's step
+# GLPK (Debian libglpk-dev) has no CMake config: the LP of the infeasibility certificate.
+find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
+find_library(GLPK_LIBRARY glpk REQUIRED)
 
 # scenes/schema.toml is the one source of truth: embedded into the binary at build time,
 # regenerated whenever the file changes.
@@ -39,7 +43,9 @@ file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 add_library(dem2d_core STATIC ${CORE_SOURCES} ${SCHEMA_CPP})
 target_include_directories(dem2d_core PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(dem2d_core PUBLIC tomlplusplus::tomlplusplus)
+target_link_libraries(dem2d_core PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen)
+target_include_directories(dem2d_core PRIVATE ${GLPK_INCLUDE_DIR})
+target_link_libraries(dem2d_core PRIVATE ${GLPK_LIBRARY})
 
 add_executable(dem2d src/main.cpp)
 target_link_libraries(dem2d PRIVATE dem2d_core)
