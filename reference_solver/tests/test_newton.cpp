@@ -1,15 +1,99 @@
-// The natural map's generalised Jacobian J = A + B W against finite differences.
+// Semismooth Newton, the second stage of the step's contact solve: its Jacobian against
+// finite differences, exact answers on statics (a disc on the floor, a column), a
+// hyperstatic cluster (singular W), a packing under a pressure-driven piston (the piston
+// couples all its contacts) finished from a capped Gauss-Seidel, determinism, and a jam
+// (no solution: not converged, finite).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
 
 #include "delassus.hpp"
+#include "helpers.hpp"
 #include "natural_map.hpp"
+#include "newton.hpp"
+#include "step_problem.hpp"
 
 using namespace dem2d;
+using namespace dem2d_test;
+
+namespace {
+
+const char* kDisc = R"(name = "disc"
+thickness = 0.01
+gravity = [0.0, -9.81]
+duration = 0.01
+output_interval = 0.001
+[material]
+density = 1000.0
+friction = 0.2
+[box]
+width = 0.04
+[grains]
+x = [0.02]
+y = [0.005]
+radius = [0.005]
+)";
+
+// Three discs stacked exactly (gaps 0), at rest.
+const char* kColumn = R"(name = "column"
+thickness = 0.01
+gravity = [0.0, -9.81]
+duration = 0.01
+output_interval = 0.001
+[material]
+density = 1000.0
+friction = 0.2
+[box]
+width = 0.04
+[grains]
+x = [0.02, 0.02, 0.02]
+y = [0.005, 0.014, 0.021]
+radius = [0.005, 0.004, 0.003]
+)";
+
+// Two discs filling the box's width, a third on top of them: 7 contacts (14 unknowns) on
+// 9 DOFs, W singular; the floor contacts stick.
+const char* kPyramid = R"(name = "pyramid"
+thickness = 0.01
+gravity = [0.0, -9.81]
+duration = 0.01
+output_interval = 0.001
+[material]
+density = 1000.0
+friction = 0.5
+[box]
+width = 0.02
+[grains]
+x = [0.005, 0.015, 0.01]
+y = [0.005, 0.005, 0.013660254037844387]
+radius = [0.005, 0.005, 0.005]
+)";
+
+const double kT = 0.01, kRho = 1000.0, kG = 9.81, kH = 1e-5;
+double mass(double r) { return kRho * M_PI * r * r * kT; }
+
+// max |v - (v_free + M^-1 H^T r)| over the bodies, recomputed from the table.
+double consistency(StepProblem& p) {
+  std::vector<Body> v = p.metric.free;
+  for (const Contact& c : p.contacts()) push_impulse(c, v.data(), c.rn, c.rt);
+  double e = 0;
+  for (std::size_t k = 0; k < p.nbodies(); ++k)
+    e = std::max({e, std::fabs(v[k].vx - p.bodies()[k].vx), std::fabs(v[k].vy - p.bodies()[k].vy),
+                  std::fabs(v[k].w - p.bodies()[k].w)});
+  return e;
+}
+
+double normal_impulse(StepProblem& p, int i, int j) {
+  for (const Contact& c : p.contacts())
+    if (c.i == i && c.j == j) return c.rn;
+  return NAN;
+}
+
+}  // namespace
 
 // J = A + B W against central differences of Phi(r) = natural_map(r, W r + q), at random
 // points, wherever the regime and sign(u_t) do not change within the stencil.
@@ -78,4 +162,127 @@ TEST(NaturalMap, JacobianMatchesFiniteDifferences) {
   }
   // Each regime's blocks were exercised.
   for (int g = 0; g < 3; ++g) EXPECT_GT(checked[g], 50) << "regime " << g;
+}
+
+TEST(Newton, DiscOnTheFloorGetsExactlyItsWeightTimesH) {
+  auto p = capture_step(kDisc, {}, 0, 1);
+  ASSERT_EQ(p->contacts().size(), 1u);
+  p->cold();
+  const NewtonResult r = newton_solve(p->contacts(), p->bodies(), p->nbodies(), p->metric,
+                                      p->options(1e-12));
+  EXPECT_TRUE(r.converged);
+  EXPECT_LE(r.residual, 1e-12);
+  EXPECT_LE(r.iterations, 5);
+  const double mgh = mass(0.005) * kG * kH;
+  EXPECT_LE(rel(p->contacts()[0].rn, mgh), 1e-12);
+  EXPECT_LE(std::fabs(p->contacts()[0].rt), 1e-12 * mgh);
+  EXPECT_LE(std::fabs(p->bodies()[0].vy), 1e-15);
+  EXPECT_LE(consistency(*p), 1e-18);
+}
+
+TEST(Newton, ColumnContactsCarryTheWeightsAbove) {
+  auto p = capture_step(kColumn, {}, 0, 1);
+  ASSERT_EQ(p->contacts().size(), 3u);
+  p->cold();
+  const NewtonResult r = newton_solve(p->contacts(), p->bodies(), p->nbodies(), p->metric,
+                                      p->options(1e-12));
+  EXPECT_TRUE(r.converged);
+  // The decimal positions leave gaps of round-off size (1e-18 m), which the gap shift lets
+  // close at 1e-13 m/s: 1e-9 of g h, hence 1e-8 here (as in test_statics).
+  const double w0 = mass(0.005) * kG * kH, w1 = mass(0.004) * kG * kH, w2 = mass(0.003) * kG * kH;
+  const int floor = 3 + kFloor;
+  EXPECT_LE(rel(normal_impulse(*p, 0, floor), w0 + w1 + w2), 1e-8);
+  EXPECT_LE(rel(normal_impulse(*p, 0, 1), w1 + w2), 1e-8);
+  EXPECT_LE(rel(normal_impulse(*p, 1, 2), w2), 1e-8);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_LE(std::fabs(p->bodies()[k].vy), 1e-8 * kG * kH);
+  EXPECT_LE(consistency(*p), 1e-18);
+}
+
+TEST(Newton, HyperstaticStickingClusterWithSingularW) {
+  auto p = capture_step(kPyramid, {}, 0, 1);
+  auto& cs = p->contacts();
+  ASSERT_EQ(cs.size(), 7u);  // 2 floor, left, right, 0-1, 0-2, 1-2
+  const Eigen::MatrixXd W(delassus(cs, p->bodies(), p->nbodies()));
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(W);
+  int null = 0;
+  for (int e = 0; e < W.rows(); ++e) null += eig.eigenvalues()[e] < 1e-12 * eig.eigenvalues().maxCoeff();
+  EXPECT_GE(null, 5);  // 14 unknowns, 9 DOFs
+  p->cold();
+  const NewtonResult r = newton_solve(cs, p->bodies(), p->nbodies(), p->metric, p->options(1e-10));
+  EXPECT_TRUE(r.converged) << r.residual;
+  EXPECT_TRUE(r.finite);
+  EXPECT_LE(consistency(*p), 1e-18);
+  // At rest, the floor carries the three weights; the contacts stick.
+  double floor = 0, scale = 3 * mass(0.005) * kG * kH;
+  for (const Contact& c : cs)
+    if (c.j == 3 + kFloor) floor += c.rn;
+  EXPECT_LE(rel(floor, scale), 1e-8);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_LE(std::fabs(p->bodies()[k].vx), 1e-9 * kG * kH);
+    EXPECT_LE(std::fabs(p->bodies()[k].vy), 1e-9 * kG * kH);
+  }
+}
+
+// The oedometer's packing under the pressure-driven piston (one vertical DOF coupling
+// all of its contacts), a few steps in: Newton finishes 5 Gauss-Seidel sweeps, its state
+// is consistent, and a rerun is byte-identical.
+TEST(Newton, FinishesCappedGaussSeidelUnderAPressurePiston) {
+  const Scene sc = load_scene("scenes/oedometer32_pressure.toml",
+                              {"engine.reference.tolerance=1e-8"});
+  std::vector<double> first;
+  for (int run = 0; run < 2; ++run) {
+    auto p = capture_step(sc, 30, 5);
+    EXPECT_FALSE(p->info.solve.converged);
+    bool piston = false;
+    for (const Contact& c : p->contacts())
+      piston = piston || c.j == static_cast<int>(p->world.n()) + kPiston;
+    EXPECT_TRUE(piston);
+    const NewtonResult r = newton_solve(p->contacts(), p->bodies(), p->nbodies(), p->metric,
+                                        p->options(1e-8));
+    EXPECT_TRUE(r.converged) << r.residual;
+    EXPECT_LE(r.residual, 1e-8);
+    EXPECT_EQ(r.residual, contact_residual(p->contacts(), p->bodies(), p->mu, p->rho,
+                                           p->info.qnorm, p->stepper->contacts().qn.data(),
+                                           p->stepper->contacts().qt.data()));
+    EXPECT_LE(consistency(*p), 1e-16);
+    std::vector<double> state;
+    for (const Contact& c : p->contacts()) state.insert(state.end(), {c.rn, c.rt});
+    for (std::size_t k = 0; k < p->nbodies(); ++k)
+      state.insert(state.end(), {p->bodies()[k].vx, p->bodies()[k].vy, p->bodies()[k].w});
+    if (run == 0) first = state;
+    else EXPECT_EQ(std::memcmp(first.data(), state.data(), state.size() * sizeof(double)), 0);
+  }
+}
+
+// The single disc squeezed by the velocity piston has no solution: Newton gives up (stall
+// or cap), finite, with the state consistent.
+TEST(Newton, JamIsNotConvergedAndStaysFinite) {
+  auto p = capture_step(R"(name = "jam"
+thickness = 0.01
+gravity = [0.0, -9.81]
+duration = 0.0005
+output_interval = 0.0001
+[material]
+density = 1000.0
+friction = 0.2
+[box]
+width = 0.02
+[piston]
+y0 = 0.01
+control = "velocity"
+velocity = 0.5
+[grains]
+x = [0.01]
+y = [0.005]
+radius = [0.005]
+)", {}, 0, 20);
+  NewtonOptions o = p->options(1e-6);
+  o.max_iterations = 30;
+  const NewtonResult r = newton_solve(p->contacts(), p->bodies(), p->nbodies(), p->metric, o);
+  EXPECT_FALSE(r.converged);
+  EXPECT_TRUE(r.finite);
+  EXPECT_LE(r.iterations, 30);
+  EXPECT_TRUE(r.stalled || r.iterations == 30);
+  EXPECT_GT(r.residual, 1e-3);
+  EXPECT_LE(consistency(*p), 1e-15);
 }

@@ -1,0 +1,36 @@
+// The second stage of a step's contact solve: semismooth Newton (newton_core.hpp) on the
+// contact table, for the steps Gauss-Seidel leaves unconverged. Same problem as
+// gauss_seidel(): u = W r + q, W = H M^-1 H^T from the table and the bodies' inverse
+// masses, q = the free local velocities with the gap shift (SolveOptions::qn, qt).
+// Callable right after gauss_seidel() returns, with the same arguments: it starts from
+// the table's impulses and leaves the table's rn, rt and the body velocities consistent,
+// v = v_free + M^-1 H^T r (BodyMetric::free), as after a sweep. Converged means
+// contact_residual() <= tolerance, the test Gauss-Seidel uses.
+#pragma once
+#include <vector>
+
+#include "contact_table.hpp"
+#include "gauss_seidel.hpp"
+#include "newton_core.hpp"
+#include "world.hpp"
+
+namespace dem2d {
+
+struct NewtonOptions : NewtonKnobs {
+  double mu = 0.0;
+  double rho = 1.0;            // residual scale, as SolveOptions::rho (1 / w_ref)
+  double qnorm = 0.0;          // as SolveOptions::qnorm
+  const double* qn = nullptr;  // free local velocities, shift included, one per contact
+  const double* qt = nullptr;
+  const double* wn = nullptr;  // local Delassus diagonal (for the fallback sweeps)
+  const double* wt = nullptr;
+};
+
+NewtonResult newton_solve(std::vector<Contact>& c, Body* b, std::size_t nbodies,
+                          const BodyMetric& metric, const NewtonOptions& o);
+
+// Sets the table's impulses to r and the velocities to v_free + M^-1 H^T r, afresh.
+void apply_impulses(std::vector<Contact>& c, Body* b, std::size_t nbodies,
+                    const BodyMetric& metric, const std::vector<double>& r);
+
+}  // namespace dem2d

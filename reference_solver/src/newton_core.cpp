@@ -1,0 +1,236 @@
+#include "newton_core.hpp"
+
+#include <Eigen/SparseLU>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "natural_map.hpp"
+
+namespace dem2d {
+
+namespace {
+
+using ColMatrix = Eigen::SparseMatrix<double>;
+using RowIter = Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator;
+
+// u = W r + q.
+void velocities(const FcSystem& s, const std::vector<double>& r, std::vector<double>& u) {
+  const Eigen::Map<const Eigen::VectorXd> rv(r.data(), static_cast<Eigen::Index>(r.size()));
+  Eigen::Map<Eigen::VectorXd>(u.data(), static_cast<Eigen::Index>(u.size())).noalias() = s.W * rv;
+  for (std::size_t e = 0; e < u.size(); ++e) u[e] += s.q[e];
+}
+
+// 1/2 sum_a |Phi_a / rho_a|^2; the linearisation too when `rows` is given.
+double merit(const FcSystem& s, const std::vector<double>& rho, const std::vector<double>& r,
+             const std::vector<double>& u, std::vector<NaturalMapRow>* rows) {
+  double m = 0;
+  for (std::size_t a = 0; a < s.mu.size(); ++a) {
+    const NaturalMapRow row =
+        natural_map(r[2 * a], r[2 * a + 1], u[2 * a], u[2 * a + 1], s.mu[a], rho[a]);
+    m += (row.phi[0] * row.phi[0] + row.phi[1] * row.phi[1]) / (rho[a] * rho[a]);
+    if (rows) (*rows)[a] = row;
+  }
+  return 0.5 * m;
+}
+
+bool finite(const std::vector<double>& v) {
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+
+// The regularised Newton step d: separated contacts d_a = -r_a, the others from
+//   (A + B (W + eps Delta))_AA d_A = -Phi_A - (B W)_AS d_S,   Delta_a = W_nn,a I.
+// False if the factorisation fails or d is not finite.
+class StepSolver {
+ public:
+  bool solve(const FcSystem& s, const std::vector<NaturalMapRow>& rows,
+             const std::vector<double>& wnn, double eps, const std::vector<double>& r,
+             std::vector<double>& d) {
+    const int m = static_cast<int>(rows.size());
+    idx_.resize(m);
+    int na = 0;
+    for (int a = 0; a < m; ++a) idx_[a] = rows[a].regime == Regime::Separation ? -1 : na++;
+    for (int a = 0; a < m; ++a)
+      if (idx_[a] < 0) d[2 * a] = -r[2 * a], d[2 * a + 1] = -r[2 * a + 1];
+    if (na == 0) return true;
+    trip_.clear();
+    rhs_.assign(2 * na, 0.0);
+    for (int a = 0; a < m; ++a) {
+      const int ka = idx_[a];
+      if (ka < 0) continue;
+      const NaturalMapRow& row = rows[a];
+      for (int p = 0; p < 2; ++p) {
+        rhs_[2 * ka + p] = -row.phi[p];
+        for (int c = 0; c < 2; ++c) {
+          const double v = row.A[2 * p + c] + eps * wnn[a] * row.B[2 * p + c];
+          if (v != 0) trip_.emplace_back(2 * ka + p, 2 * ka + c, v);
+        }
+      }
+      // (B W)_ab: row q of W's block row a contributes B[p][q] W(2a+q, j).
+      for (int q = 0; q < 2; ++q)
+        for (RowIter e(s.W, 2 * a + q); e; ++e) {
+          const int j = static_cast<int>(e.col()), kb = idx_[j / 2];
+          for (int p = 0; p < 2; ++p) {
+            const double bv = row.B[2 * p + q];
+            if (bv == 0) continue;
+            if (kb >= 0)
+              trip_.emplace_back(2 * ka + p, 2 * kb + j % 2, bv * e.value());
+            else
+              rhs_[2 * ka + p] -= bv * e.value() * d[j];  // separated: d_j = -r_j
+          }
+        }
+    }
+    ColMatrix J(2 * na, 2 * na);
+    J.setFromTriplets(trip_.begin(), trip_.end());
+    // COLAMD: measured 11x faster than AMD on A + A^T here (727 contacts: 11 ms a step).
+    lu_.analyzePattern(J);
+    lu_.factorize(J);
+    if (lu_.info() != Eigen::Success) return false;
+    const Eigen::VectorXd x = lu_.solve(Eigen::Map<const Eigen::VectorXd>(rhs_.data(), 2 * na));
+    for (int a = 0; a < m; ++a)
+      if (idx_[a] >= 0) d[2 * a] = x[2 * idx_[a]], d[2 * a + 1] = x[2 * idx_[a] + 1];
+    return finite(d);
+  }
+  int active() const {
+    int n = 0;
+    for (int i : idx_) n += i >= 0;
+    return n;
+  }
+
+ private:
+  std::vector<int> idx_;
+  std::vector<double> rhs_;
+  std::vector<Eigen::Triplet<double>> trip_;
+  Eigen::SparseLU<ColMatrix, Eigen::COLAMDOrdering<int>> lu_;
+};
+
+}  // namespace
+
+NewtonResult newton_iterate(const FcSystem& s, std::vector<double>& r, const NewtonKnobs& k,
+                            const ResidualFn& residual, const SweepFn& sweeps) {
+  const auto t0 = std::chrono::steady_clock::now();
+  NewtonResult res;
+  const int m = static_cast<int>(s.mu.size());
+  const bool trace = std::getenv("DEM2D_TRACE") != nullptr;
+  std::vector<double> wnn(m), rho(m);
+  for (int a = 0; a < m; ++a) {
+    wnn[a] = s.W.coeff(2 * a, 2 * a);
+    if (!(wnn[a] > 0)) wnn[a] = 1.0;  // a contact no body can move: any scale will do
+    rho[a] = k.gamma / wnn[a];
+  }
+  std::vector<double> u(2 * m), best = r, prev = r, d(2 * m), wd(2 * m), rt(2 * m), ut(2 * m);
+  std::vector<NaturalMapRow> rows(m);
+  double rres = residual(r), best_res = rres;
+  velocities(s, r, u);
+  double theta = merit(s, rho, r, u, &rows);
+  res.finite = std::isfinite(rres) && std::isfinite(theta);
+  double eps = std::clamp(k.reg_factor * rres, k.reg_min, k.reg_max);
+  std::vector<double> history(1 + std::max(0, k.nonmonotone), theta);  // the last merits
+  std::vector<double> best_at;  // best residual after each iteration (stall test)
+  StepSolver step;
+  bool restarted = false;
+  const bool warm = std::any_of(r.begin(), r.end(), [](double x) { return x != 0; });
+  double run_best = rres;  // since the start or the restart
+  for (int it = 1; res.finite && rres > k.tolerance && it <= k.max_iterations; ++it) {
+    res.iterations = it;
+    bool solved = step.solve(s, rows, wnn, eps, r, d);
+    if (step.active() > 0) ++res.factorizations;
+    // Nonmonotone Armijo backtracking (Grippo, Lampariello & Lucidi 1986): the reference
+    // is the largest of the last merits, so a step may climb a kink the next one clears.
+    double t = 1.0;
+    bool accepted = false;
+    if (solved) {
+      Eigen::Map<Eigen::VectorXd>(wd.data(), 2 * m).noalias() =
+          s.W * Eigen::Map<const Eigen::VectorXd>(d.data(), 2 * m);
+      // A full step back to the previous iterate is a 2-cycle across a kink (two
+      // regimes whose linearisations point at each other): start from half a step.
+      if (it > 1) {
+        double back = 0, dn = 0;
+        for (int e = 0; e < 2 * m; ++e) {
+          back += (r[e] + d[e] - prev[e]) * (r[e] + d[e] - prev[e]);
+          dn += d[e] * d[e];
+        }
+        if (back <= 1e-6 * dn) t = 0.5, ++res.cycles;
+      }
+      const double ref = *std::max_element(history.begin(), history.end());
+      for (int l = 0; l <= k.line_search_steps; ++l, t *= 0.5) {
+        for (int e = 0; e < 2 * m; ++e) rt[e] = r[e] + t * d[e], ut[e] = u[e] + t * wd[e];
+        if (merit(s, rho, rt, ut, nullptr) <= ref - 2.0 * k.armijo * t * theta) {
+          accepted = true;
+          break;
+        }
+      }
+    }
+    prev = r;
+    if (accepted) {
+      r.swap(rt);
+    } else {
+      // Fallback: Gauss-Seidel moves r off the point where Newton is stuck.
+      ++res.line_search_failures;
+      sweeps(r, k.fallback_sweeps);
+      res.fallback_sweeps += k.fallback_sweeps;
+    }
+    velocities(s, r, u);  // afresh: no drift from the trial updates
+    theta = merit(s, rho, r, u, &rows);
+    history[it % history.size()] = theta;
+    rres = residual(r);
+    if (trace) {
+      double r2 = 0;
+      for (double x : r) r2 += x * x;
+      std::fprintf(stderr,
+                   "newton %d active %d eps %.2e step %.3g%s merit %.6e residual %.3e |r| %.6e\n",
+                   it, step.active(), eps, accepted ? t : 0.0, solved ? "" : " (singular)", theta,
+                   rres, std::sqrt(r2));
+    }
+    if (!std::isfinite(rres) || !std::isfinite(theta) || !finite(r)) break;  // best restored
+    if (rres < best_res) best_res = rres, best = r;
+    run_best = std::min(run_best, rres);
+    // The damping follows the line search, as a trust region would: full steps relax it
+    // (eps / 4, down to reg_min: the step tends to Newton's), short or failed steps
+    // tighten it (x 4, x 16, up to reg_max: the step shrinks towards a damped Jacobi one).
+    if (!accepted) eps = std::min(16.0 * eps, k.reg_max);
+    else if (t == 1.0) eps = std::max(0.25 * eps, k.reg_min);
+    else if (t <= 0.125) eps = std::min(4.0 * eps, k.reg_max);
+    // Stall: the best residual has not halved over the last stall_window iterations
+    // (a frictional jam: the impulses grow, the residual stays).
+    best_at.push_back(run_best);
+    const int n = static_cast<int>(best_at.size());
+    const bool stall = k.stall_window > 0 && n > k.stall_window &&
+                       run_best > 0.5 * best_at[n - 1 - k.stall_window];
+    // From a Gauss-Seidel iterate, once: restart cold on a stall or after warm_iterations.
+    // Measured, the warm merit is small and its line search then refuses the large
+    // excursions that build the big impulses of a stiff packing (2940: stalled warm,
+    // converged cold in 43), while a good warm start converges in a few iterations (at
+    // most 20 on the dumps).
+    if (k.restart_cold && warm && !restarted && (stall || n >= k.warm_iterations)) {
+      restarted = true;
+      ++res.restarts;
+      std::fill(r.begin(), r.end(), 0.0);
+      velocities(s, r, u);
+      theta = merit(s, rho, r, u, &rows);
+      rres = residual(r);
+      if (rres < best_res) best_res = rres, best = r;
+      run_best = rres;
+      std::fill(history.begin(), history.end(), theta);
+      eps = std::clamp(k.reg_factor * rres, k.reg_min, k.reg_max);
+      best_at.clear();
+      prev = r;
+      continue;
+    }
+    if (stall) {
+      res.stalled = true;
+      break;
+    }
+  }
+  if (!(rres <= best_res)) r = best, rres = best_res;  // also after a non-finite iterate
+  res.residual = rres;
+  res.converged = res.finite && res.residual <= k.tolerance;
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace dem2d
