@@ -32,9 +32,14 @@ int usage() {
       "       dem2d bench-step SCENE.toml [--set ...] [--steps N] [--warmup M] [--sweeps K]\n"
       "       dem2d local-solve PROBLEM.dat [--tolerance T] [--max-iterations N] [--gamma G]\n"
       "                  [--local-iterations L] [--anderson M] [--out R.csv]\n"
+      "                  [--newton | --newton-only] [--newton-max-iterations N] [--newton-gamma G]\n"
+      "                  [--newton-reg F] [--newton-reg-min E] [--newton-reg-max E]\n"
+      "                  [--newton-fallback-sweeps K] [--newton-nonmonotone M] [--newton-stall S]\n"
+      "                  [--newton-line-search L] [--certificate]\n"
       "       dem2d --version\n"
       "exit status: 0 ok, 2 bad input, 3 unstable / not converged (run), not at rest (pack),\n"
-      "             tolerance not reached (local-solve)\n";
+      "             tolerance not reached (local-solve), 4 not reached and proven infeasible\n"
+      "             (local-solve --certificate)\n";
   return 2;
 }
 

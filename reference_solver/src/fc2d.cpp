@@ -16,6 +16,8 @@
 #include <stdexcept>
 
 #include "bipotential.hpp"
+#include "certificate.hpp"
+#include "fc2d_newton.hpp"
 #include "json.hpp"
 #include "pyfmt.hpp"
 
@@ -290,6 +292,25 @@ double fc2d_residual(const Fc2dProblem& p, const std::vector<double>& r, std::ve
   return scale > 0 ? std::sqrt(se) / scale : 0.0;
 }
 
+double fc2d_w_residual(const Fc2dProblem& p, const std::vector<double>& r) {
+  double se = 0, sc = 0, sq = 0, sw = 0, su = 0;
+  for (int a = 0; a < p.contacts; ++a) {
+    double un, ut;
+    matvec_row(p, r, a, un, ut);
+    const double mu = p.mu[a], rn = r[2 * a], rt = r[2 * a + 1];
+    double pn, pt;
+    project_cone(rn - (un + mu * std::fabs(ut)), rt - ut, mu, pn, pt);
+    se += (rn - pn) * (rn - pn) + (rt - pt) * (rt - pt);
+    if (un < 0) sc += un * un;
+    const double qn = p.q[2 * a], qt = p.q[2 * a + 1];
+    sq += qn * qn + qt * qt;
+    sw += (un - qn) * (un - qn) + (ut - qt) * (ut - qt);
+    su += un * un + ut * ut;
+  }
+  const double scale = std::max({std::sqrt(sq), std::sqrt(sw), std::sqrt(su)});
+  return scale > 0 ? std::max(std::sqrt(se), std::sqrt(sc)) / scale : 0.0;
+}
+
 LocalSolveResult local_solve(const Fc2dProblem& p, const LocalSolveOptions& o) {
   LocalSolveResult res;
   const auto t0 = std::chrono::steady_clock::now();
@@ -307,7 +328,7 @@ LocalSolveResult local_solve(const Fc2dProblem& p, const LocalSolveOptions& o) {
   std::vector<double> wn(nc);
   for (int a = 0; a < nc; ++a) wn[a] = d[a][0];
   if (o.anderson > 0) aa.start(o.anderson, imp, wn.data());
-  for (int k = 1; k <= o.max_iterations; ++k) {
+  for (int k = 1; k <= (o.newton_only ? 0 : o.max_iterations); ++k) {
     if (k > 1 && aa.on() && (k - 1) % Anderson::kPeriod == 0) aa.step(imp);
     double sd = 0, sr = 0;
     for (int a = 0; a < nc; ++a) {
@@ -342,8 +363,22 @@ LocalSolveResult local_solve(const Fc2dProblem& p, const LocalSolveOptions& o) {
       }
     }
   }
+  const bool newton = o.newton || o.newton_only;
+  auto both = [&](const std::vector<double>& r) {
+    return std::max(fc2d_residual(p, r), fc2d_w_residual(p, r));
+  };
+  if (o.newton_only || (o.newton && res.finite && !(both(res.r) <= o.tolerance))) {
+    NewtonKnobs k = o.newton_knobs;
+    k.tolerance = o.tolerance;
+    res.newton = fc2d_newton(p, res.r, k, o.gamma);
+  }
   res.residual = fc2d_residual(p, res.r, &res.u);
-  res.converged = res.finite && res.residual <= o.tolerance;
+  if (newton) {
+    res.w_residual = fc2d_w_residual(p, res.r);
+    res.finite = res.finite && std::isfinite(res.residual);
+  }
+  res.converged = res.finite && res.residual <= o.tolerance &&
+                  (!newton || res.w_residual <= o.tolerance);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }
@@ -351,6 +386,7 @@ LocalSolveResult local_solve(const Fc2dProblem& p, const LocalSolveOptions& o) {
 int local_solve_command(const std::vector<std::string>& a) {
   std::string problem, out;
   LocalSolveOptions o;
+  bool certificate = false;
   try {
     for (size_t k = 0; k < a.size(); ++k) {
       auto val = [&]() -> std::string {
@@ -362,6 +398,20 @@ int local_solve_command(const std::vector<std::string>& a) {
       else if (a[k] == "--gamma") o.gamma = std::stod(val());
       else if (a[k] == "--local-iterations") o.local_iterations = std::stoi(val());
       else if (a[k] == "--anderson") o.anderson = std::stoi(val());
+      else if (a[k] == "--newton") o.newton = true;
+      else if (a[k] == "--newton-only") o.newton_only = true;
+      else if (a[k] == "--newton-max-iterations") o.newton_knobs.max_iterations = std::stoi(val());
+      else if (a[k] == "--newton-gamma") o.newton_knobs.gamma = std::stod(val());
+      else if (a[k] == "--newton-reg") o.newton_knobs.reg_factor = std::stod(val());
+      else if (a[k] == "--newton-reg-min") o.newton_knobs.reg_min = std::stod(val());
+      else if (a[k] == "--newton-reg-max") o.newton_knobs.reg_max = std::stod(val());
+      else if (a[k] == "--newton-fallback-sweeps") o.newton_knobs.fallback_sweeps = std::stoi(val());
+      else if (a[k] == "--newton-nonmonotone") o.newton_knobs.nonmonotone = std::stoi(val());
+      else if (a[k] == "--newton-restart") o.newton_knobs.restart_cold = std::stoi(val()) != 0;
+      else if (a[k] == "--newton-warm-iterations") o.newton_knobs.warm_iterations = std::stoi(val());
+      else if (a[k] == "--newton-stall") o.newton_knobs.stall_window = std::stoi(val());
+      else if (a[k] == "--newton-line-search") o.newton_knobs.line_search_steps = std::stoi(val());
+      else if (a[k] == "--certificate") certificate = true;
       else if (a[k] == "--out") out = val();
       else if (!a[k].empty() && a[k][0] == '-') throw std::invalid_argument("unknown option " + a[k]);
       else problem = a[k];
@@ -370,11 +420,23 @@ int local_solve_command(const std::vector<std::string>& a) {
     Fc2dProblem p = read_fc2d(problem);
     LocalSolveResult r = local_solve(p, o);
     std::cout << problem << ": " << p.contacts << " contacts, " << r.iterations
-              << " Gauss-Seidel sweeps, " << fmt_g(r.seconds, 4) << " s, residual "
-              << fmt_g(r.residual, 4) << " (tolerance " << fmt_g(o.tolerance, 3) << "): "
+              << " Gauss-Seidel sweeps, ";
+    if (o.newton || o.newton_only)
+      std::cout << r.newton.iterations << " Newton iterations (" << r.newton.factorizations
+                << " factorisations, " << r.newton.line_search_failures << " line-search failures, "
+                << r.newton.restarts << " restarts, " << fmt_g(r.newton.seconds, 4) << " s), ";
+    std::cout << fmt_g(r.seconds, 4) << " s, residual " << fmt_g(r.residual, 4);
+    if (o.newton || o.newton_only) std::cout << " (W-form " << fmt_g(r.w_residual, 4) << ")";
+    std::cout << " (tolerance " << fmt_g(o.tolerance, 3) << "): "
               << (r.converged ? "converged"
                               : (r.finite ? "DID NOT reach the tolerance" : "DIVERGED (NaN/Inf)"))
               << "\n";
+    bool proven = false;
+    if (certificate) {
+      const Certificate c = normal_infeasibility(p);
+      std::cout << "certificate: " << c.summary << "\n";
+      proven = c.infeasible;
+    }
     if (!out.empty()) {
       std::ofstream f(out);
       f << "contact,rn,rt,un,ut\n";
@@ -382,7 +444,7 @@ int local_solve_command(const std::vector<std::string>& a) {
         f << c << "," << py_repr(r.r[2 * c]) << "," << py_repr(r.r[2 * c + 1]) << ","
           << py_repr(r.u[2 * c]) << "," << py_repr(r.u[2 * c + 1]) << "\n";
     }
-    return r.converged ? 0 : 3;
+    return r.converged ? 0 : (proven ? 4 : 3);
   } catch (const std::exception& e) {
     std::cerr << "dem2d local-solve: " << e.what() << "\n";
     return 2;

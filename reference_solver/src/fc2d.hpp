@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "contact_table.hpp"
+#include "newton_options.hpp"
 #include "world.hpp"
 
 namespace dem2d {
@@ -32,16 +33,28 @@ struct LocalSolveOptions {
   double gamma = 0.5;
   int local_iterations = 1;
   int anderson = 0;  // Anderson memory (anderson.hpp), as engine.reference.anderson_memory
+  bool newton = false;       // semismooth Newton (fc2d_newton.hpp) if Gauss-Seidel does not converge
+  bool newton_only = false;  // Newton from r = 0, no Gauss-Seidel
+  NewtonKnobs newton_knobs;  // its tolerance is `tolerance`
 };
 struct LocalSolveResult {
   int iterations = 0;
   double residual = 0, change = 0, seconds = 0;
+  double w_residual = 0;  // fc2d_w_residual at the end (computed with newton / newton_only)
   bool converged = false, finite = true;
+  NewtonResult newton;  // iterations 0 when Newton did not run
   std::vector<double> r, u;
 };
 // Shared residual with rho = 1: ||r - P_K(r - u^)|| / max(||q||, ||r||, ||u||).
 double fc2d_residual(const Fc2dProblem& p, const std::vector<double>& r,
                      std::vector<double>* u_out = nullptr);
+// dem2d's acceptance residual (contact_residual) in the file's terms, the twin of
+// comparison/bench/fc2d.py dem2d_residual: max(||r - P_K(r - u^)||, ||min(u_n, 0)||) /
+// max(||q||, ||W r||, ||u||). A self-stress of any size cannot make it small while a
+// contact still closes; the shared residual, with ||r|| in its scale, can (a jam's
+// impulses grow without bound and it falls as 1/||r||).
+double fc2d_w_residual(const Fc2dProblem& p, const std::vector<double>& r);
+// With newton or newton_only, converged means both residuals <= tolerance.
 LocalSolveResult local_solve(const Fc2dProblem& p, const LocalSolveOptions& o);
 
 int local_solve_command(const std::vector<std::string>& args);

@@ -1,7 +1,7 @@
 // The certificate of infeasibility: a disc (or two side by side) squeezed between the floor
 // and a velocity-driven piston has no solution, and the LP's ray proves it (checked in
 // double precision); under a pressure-driven piston, or free-standing, there is none.
-// The W-form on a dumped step says the same.
+// The W-form on a dumped step says the same, and local-solve exits 4 on a proven jam.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -75,7 +75,7 @@ TEST(Certificate, FreeStandingColumnHasNone) {
   EXPECT_FALSE(c.infeasible) << c.summary;
 }
 
-TEST(Certificate, DumpedStepsInWForm) {
+TEST(Certificate, DumpedJamInWFormAndLocalSolveExit4) {
   std::string d = temp_dir();
   RunOptions o;
   o.scene = write_file(d, "jam.toml", squeeze(kVelocity, "0.01", "0.005", "0.005", 0.02));
@@ -86,7 +86,9 @@ TEST(Certificate, DumpedStepsInWForm) {
   const Certificate c = normal_infeasibility(read_fc2d(d + "/step1.fc2d.dat"));
   EXPECT_TRUE(c.infeasible) << c.summary;
   EXPECT_LE(c.equilibrium_error, 1e-15);
-  // A well-posed dump: no certificate.
+  EXPECT_EQ(local_solve_command({d + "/step1.fc2d.dat", "--max-iterations", "100", "--newton",
+                                 "--certificate"}), 4);
+  // A well-posed dump: no certificate, the solve converges, exit 0.
   RunOptions oc;
   oc.scene = "scenes/verification/column.toml";
   oc.out = d + "/col";
@@ -94,4 +96,5 @@ TEST(Certificate, DumpedStepsInWForm) {
   oc.dump_dir = d;
   EXPECT_EQ(run_command(oc), 0);
   EXPECT_FALSE(normal_infeasibility(read_fc2d(d + "/step5.fc2d.dat")).infeasible);
+  EXPECT_EQ(local_solve_command({d + "/step5.fc2d.dat", "--newton", "--certificate"}), 0);
 }

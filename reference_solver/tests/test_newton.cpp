@@ -1,8 +1,8 @@
 // Semismooth Newton, the second stage of the step's contact solve: its Jacobian against
 // finite differences, exact answers on statics (a disc on the floor, a column), a
 // hyperstatic cluster (singular W), a packing under a pressure-driven piston (the piston
-// couples all its contacts) finished from a capped Gauss-Seidel, determinism, and a jam
-// (no solution: not converged, finite).
+// couples all its contacts) finished from a capped Gauss-Seidel, determinism, a jam (no
+// solution: not converged, finite), and `local-solve --newton` on a dumped step.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -12,9 +12,11 @@
 #include <random>
 
 #include "delassus.hpp"
+#include "fc2d.hpp"
 #include "helpers.hpp"
 #include "natural_map.hpp"
 #include "newton.hpp"
+#include "run.hpp"
 #include "step_problem.hpp"
 
 using namespace dem2d;
@@ -285,4 +287,32 @@ radius = [0.005]
   EXPECT_TRUE(r.stalled || r.iterations == 30);
   EXPECT_GT(r.residual, 1e-3);
   EXPECT_LE(consistency(*p), 1e-15);
+}
+
+TEST(Newton, LocalSolveOnADumpedStep) {
+  std::string d = temp_dir();
+  RunOptions o;
+  o.scene = "scenes/verification/column.toml";
+  o.out = d + "/out";
+  o.dump_steps = {1};
+  o.dump_dir = d;
+  EXPECT_EQ(run_command(o), 0);
+  Fc2dProblem p = read_fc2d(d + "/step1.fc2d.dat");
+  LocalSolveOptions lo;
+  lo.tolerance = 1e-12;
+  lo.newton_only = true;
+  LocalSolveResult r = local_solve(p, lo);
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_GT(r.newton.iterations, 0);
+  EXPECT_LE(r.residual, 1e-12);
+  // GS first, Newton only if needed: 3 sweeps are not enough at 1e-12.
+  lo.newton_only = false;
+  lo.newton = true;
+  lo.max_iterations = 3;
+  r = local_solve(p, lo);
+  EXPECT_EQ(r.iterations, 3);
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(local_solve_command({d + "/step1.fc2d.dat", "--tolerance", "1e-12", "--max-iterations",
+                                 "3", "--newton"}), 0);
 }
