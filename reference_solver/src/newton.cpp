@@ -20,6 +20,20 @@ void apply_impulses(std::vector<Contact>& cs, Body* b, std::size_t nb, const Bod
   }
 }
 
+NewtonOptions newton_options(const SolveOptions& o) {
+  NewtonOptions n;
+  n.tolerance = o.tolerance;
+  n.mu = o.mu;
+  n.rho = o.rho;
+  n.qnorm = o.qnorm;
+  n.qn = o.qn;
+  n.qt = o.qt;
+  n.wn = o.wn;
+  n.wt = o.wt;
+  n.local_iterations = o.local_iterations;
+  return n;
+}
+
 NewtonResult newton_solve(std::vector<Contact>& cs, Body* b, std::size_t nb,
                           const BodyMetric& metric, const NewtonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -46,7 +60,8 @@ NewtonResult newton_solve(std::vector<Contact>& cs, Body* b, std::size_t nb,
   auto sweeps = [&](std::vector<double>& x, int n) {
     apply_impulses(cs, b, nb, metric, x);
     double d2, r2;
-    for (int k = 0; k < n; ++k) gs_sweep(cs, b, o.mu, 1, o.wn, o.wt, d2, r2, false);
+    for (int k = 0; k < n; ++k)
+      gs_sweep(cs, b, o.mu, o.local_iterations, o.wn, o.wt, d2, r2, false);
     for (std::size_t a = 0; a < m; ++a) {
       x[2 * a] = cs[a].rn;
       x[2 * a + 1] = cs[a].rt;

@@ -24,7 +24,12 @@ struct NewtonOptions : NewtonKnobs {
   const double* qt = nullptr;
   const double* wn = nullptr;  // local Delassus diagonal (for the fallback sweeps)
   const double* wt = nullptr;
+  int local_iterations = 1;    // of the fallback sweeps, as SolveOptions::local_iterations
 };
+
+// The problem's fields of the options Gauss-Seidel ran with (tolerance included), the
+// knobs at their defaults: newton_solve(cs, b, nb, metric_, newton_options(o)).
+NewtonOptions newton_options(const SolveOptions& o);
 
 NewtonResult newton_solve(std::vector<Contact>& c, Body* b, std::size_t nbodies,
                           const BodyMetric& metric, const NewtonOptions& o);

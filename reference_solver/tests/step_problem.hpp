@@ -24,18 +24,21 @@ struct StepProblem {
   std::vector<dem2d::Contact>& contacts() { return stepper->contacts().c; }
   dem2d::Body* bodies() { return world.body.data(); }
   std::size_t nbodies() const { return world.body.size(); }
+  // As Stepper::step fills SolveOptions, then through newton_options() as it would wire
+  // the second stage.
   dem2d::NewtonOptions options(double tolerance) {
-    dem2d::NewtonOptions o;
+    const auto& t = stepper->contacts();
+    dem2d::SolveOptions o;
     o.tolerance = tolerance;
+    o.local_iterations = stepper->params().local_iterations;
     o.mu = mu;
     o.rho = rho;
     o.qnorm = info.qnorm;
-    const auto& t = stepper->contacts();
     o.qn = t.qn.data();
     o.qt = t.qt.data();
     o.wn = t.wn.data();
     o.wt = t.wt.data();
-    return o;
+    return dem2d::newton_options(o);
   }
   // Zero impulses, bodies at the free velocities: Newton from a cold start.
   void cold() {
