@@ -12,7 +12,7 @@ JOBS   ?= 2
 DEBS       := yade python3-numpy python3-scipy python3-pandas python3-matplotlib \
               python3-pytest python3-tqdm python3-siconos python3-dask python3-distributed \
               cmake g++ make \
-              libtomlplusplus-dev libgtest-dev
+              libtomlplusplus-dev libgtest-dev libeigen3-dev libglpk-dev
 
 export PYTHON
 

@@ -86,12 +86,13 @@ def test_press_force_rises_as_the_series_stiffness_times_the_crosshead_travel(tm
     k, v = 1e5, 0.01
     ks = 1.0 / (1.0 / k + 2.0 / (E * R))
     late = h[h.time >= 0.005]
-    assert np.abs(late.piston_force - ks * v * late.time).max() <= 0.01 * ks * v * 0.005
+    tau = 1e-4                     # stress_window's default: the reported force lags tau / 2
+    assert np.abs(late.piston_force - ks * v * (late.time - tau / 2)).max() <= 0.01 * ks * v * 0.005
     # the disc carries it to the floor (plus its weight); the piston sits F/kn_series lower
     m = RHO * math.pi * R * R * T
     last = h.iloc[-1]
     assert last.floor_force == pytest.approx(last.piston_force + m * 9.81, rel=1e-3)
-    assert 0.01 - last.piston_y == pytest.approx(2 * last.piston_force / (E * R), rel=0.02)
+    assert 0.01 - last.piston_y == pytest.approx(2 * ks * v * last.time / (E * R), rel=0.02)
     p = r.meta["parameters"]
     assert r.status == "ok" and p["press_stiffness"] == k and p["piston_mass"] == 0.01
     assert h.kinetic_energy.max() < 1e-3                 # no blow-up

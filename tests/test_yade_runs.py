@@ -31,7 +31,7 @@ def oedometer():
 def touching_piston():
     """--set piston.y0 0.2 mm above the packing: loaded within the first milliseconds."""
     g = load_scene(oedometer()).grains
-    return f"piston.y0={float(np.max(g['y'] + g['radius'])) + 2e-4!r}"
+    return "piston.gap=0.0002"
 
 
 def run(scene, out, *sets, timeout=600):
@@ -215,10 +215,13 @@ def test_too_large_dt_safety_is_unstable_exit_3(runs):
 
 
 def test_slow_blow_up_of_the_compressed_packing_is_unstable_exit_3(runs):
-    """dt_safety 0.8 is stable for one contact but not for the jammed, fragmented packing:
-    its stiffest modes grow slowly under an energy bound that the piston's work keeps
-    high; the velocity correlation between consecutive steps catches them."""
-    p, out = runs("slow_blow_up", oedometer(), "engine.yade.dt_safety=0.8", "snapshot_times=[]")
+    """dt_safety 1.0 is stable for one contact but not for the jammed, fragmented packing
+    (a kinematic piston, fragments that do not break again): its stiffest modes grow
+    slowly under an energy bound that the piston's work keeps high; the velocity
+    correlation between consecutive steps catches them (at 31 ms on oedometer32)."""
+    p, out = runs("slow_blow_up", oedometer(), "engine.yade.dt_safety=1.0", "snapshot_times=[]",
+                  "piston.control=velocity", "fragmentation.max_generation=1", "stress_window=0",
+                  touching_piston())
     assert p.returncode == 3, p.stderr[-2000:]
     r = read_run(out)
     assert r.status == "unstable" and "step-scale oscillation" in r.meta["message"]
@@ -265,7 +268,7 @@ def test_snapshot_stress_is_readmes_formula(runs):
     from the snapshot's contacts with README's formula (numpy, independently of
     yade_scripts.stress) and compare (tests/test_yade_window.py checks the window means)."""
     r = ok_run(runs, "oed_tau0", oedometer(), "duration=0.006", "snapshot_times=[0.0005, 0.006]",
-               touching_piston(), "fragmentation.stress_window=0")
+               touching_piston(), "stress_window=0")
     scene = load_scene(oedometer())
     T, rho = scene["thickness"], scene["material.density"]
     grains, contacts = max(r.snapshots.values(), key=lambda gc: len(gc[1]))

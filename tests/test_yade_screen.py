@@ -40,7 +40,7 @@ from yade_scripts import breakage as bk, stress as st, window_feed as wf
 from yade_scripts.stress_window import window_steps
 from yade_scripts.simulation import Run
 SHRINK = 0.8 if mode.startswith("mutate") else 1.0
-TAU = scene["fragmentation.stress_window"]
+TAU = scene["stress_window"]
 res = {"states": 0, "tested": 0, "missed": [], "not_tight": [], "f_max": 0.0,
        "mean_err": 0.0, "reader_differs": 0, "spin_differs": 0, "breakages_seen": 0,
        "dt_values": []}
@@ -145,7 +145,7 @@ with open(result, "w") as fh:
 
 def touching_piston():
     g = load_scene(STUDY).grains
-    return f"piston.y0={float(np.max(g['y'] + g['radius'])) + 2e-4!r}"
+    return "piston.gap=0.0002"
 
 
 def probe_run(tmp_path, mode, duration, every, *sets):

@@ -1,4 +1,4 @@
-"""fragmentation.stress_window in YADE: yade_scripts.stress_window (pure numpy) and real runs.
+"""stress_window in YADE: yade_scripts.stress_window (pure numpy) and real runs.
 
 The window mean is sum dt_i x_i / sum dt_i over the newest entries that span
 K dt - dt/2, K = max(1, round(tau/dt)): the reference's last K steps (stress_window.hpp) at
@@ -143,6 +143,7 @@ thickness = 0.01
 gravity = [0.0, -9.81]
 duration = 0.04
 output_interval = 1.0e-5
+stress_window = 1.0e-4
 
 [material]
 density = 1000.0
@@ -160,7 +161,6 @@ radius = [0.005]
 
 [fragmentation]
 enabled = true
-stress_window = 1.0e-4
 '''
 
 

@@ -7,7 +7,7 @@ the same function at the same point of the step.
 Check. Breakable grains ("candidates"): radius >= fragmentation.min_radius and, when
 fragmentation.max_generation is given, generation < max_generation; fragments are
 candidates again down to min_radius. The criterion reads each grain's stress averaged
-over fragmentation.stress_window (stress_window.py, fed by window_feed.py: README's eq. 4,
+over stress_window (stress_window.py, fed by window_feed.py: README's eq. 4,
 every term averaged, the omega^2 one included). The window holds those means as numpy
 arrays, so the screen (Breakage.screen) is README's index of every live grain itself,
 computed from the window's sums in a few whole-array operations (non-candidates have zero

@@ -3,7 +3,7 @@
 Schedule (README): rows for k = 0..floor(duration/interval), each taken at the end of the
 first step whose end time is >= k*interval - dt/2, never before the first step; a snapshot
 at requested time s is taken the same way. A row's wall forces and stresses are the
-window means of window_feed.py up to the step (fragmentation.stress_window; the step's own
+window means of window_feed.py up to the step (stress_window; the step's own
 values without fragmentation or at stress_window = 0), and its contacts the step's, all
 observed before the step's breakages (`solved`); its grains, broken, mass and kinetic
 energy are after them. Snapshots: grains after (a fragment's window starts empty: zero

@@ -112,8 +112,8 @@ class Run:
         scene, params = self.scene, self.params
         frag_on = bool(scene.has("fragmentation") and scene.get("fragmentation.enabled"))
         self.ci = ci = scene["fragmentation.check_interval"] if frag_on else 0
-        # the reference's window exists with fragmentation only (else the step's values)
-        tau = scene["fragmentation.stress_window"] if frag_on else 0.0
+        # the window of every reported force and stress, and of the criterion (README)
+        tau = scene["stress_window"]
         use_runner = frag_on and params["hook"] == "pyrunner"
         runner = None
         if use_runner:

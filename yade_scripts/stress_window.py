@@ -1,4 +1,4 @@
-"""Means over fragmentation.stress_window of each step's values: the grains' stress terms and
+"""Means over stress_window of each step's values: the grains' stress terms and
 the wall forces.
 
 The reference (reference_solver/src/stress_window.hpp) averages over the last

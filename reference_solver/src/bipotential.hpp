@@ -37,4 +37,15 @@ inline Regime bipotential_step(double un, double ut, double mu, double gamma, do
   return project_cone(tn, tt, mu, rn, rt);
 }
 
+// The same step with the normal shift mu |u_t| frozen at s (a fixed point on s: the
+// convex problem of associated friction with q_n + s, solved with s updated from the
+// solution until it stops changing; Acary, Cadoux, Lemarechal & Malick 2011). Gauss-Seidel
+// on it converges where the live coupling makes it circle (solve loop, gauss_seidel.cpp).
+inline Regime bipotential_step_s(double un, double ut, double s, double mu, double gamma,
+                                 double& rn, double& rt) {
+  const double tn = rn - gamma * (un + s);
+  const double tt = rt - gamma * ut;
+  return project_cone(tn, tt, mu, rn, rt);
+}
+
 }  // namespace dem2d

@@ -16,13 +16,13 @@ Isa best_isa() {
 const char* isa_name(Isa i) { return i == Isa::Avx2 ? "avx2" : "scalar"; }
 
 // contact_kernel_avx2.cpp: lanes [begin, end) of one colour (a multiple of kLanes).
-void colour_avx2(ContactView& v, std::size_t begin, std::size_t end, bool sums, double* gd,
-                 double* gr);
+void colour_avx2(ContactView& v, std::size_t begin, std::size_t end, bool sums, bool frozen,
+                 double* gd, double* gr);
 
 namespace {
 
 // One slot in the lanes' arithmetic (the AVX2 kernel does exactly this, 4 at a time).
-inline void lane(LaneBlock& B, int l, BodyVel* vb, int L, double& d, double& r) {
+inline void lane(LaneBlock& B, int l, BodyVel* vb, int L, bool frozen, double& d, double& r) {
   const std::size_t ii = B.oi[l] / sizeof(BodyVel), jj = B.oj[l] / sizeof(BodyVel);
   BodyVel I = vb[ii], J = vb[jj];
   const double nx = B.nx[l], ny = B.ny[l], tx = -ny, ty = nx;
@@ -35,7 +35,7 @@ inline void lane(LaneBlock& B, int l, BodyVel* vb, int L, double& d, double& r) 
   const double inv = B.inv[l];
   for (int k = 0; k < L; ++k) {
     const double uhn = k ? un + wn * (rn - rn0) : un, uht = k ? ut + wt * (rt - rt0) : ut;
-    const double tn = rn - g * (uhn + mu * std::fabs(uht));
+    const double tn = rn - g * (uhn + (frozen ? B.sfix[l] : mu * std::fabs(uht)));
     const double tt = rt - g * uht;
     const double at = std::fabs(tt);
     const double rns = (tn + mu * at) * inv;
@@ -61,12 +61,13 @@ inline void lane(LaneBlock& B, int l, BodyVel* vb, int L, double& d, double& r) 
   B.rt[l] = rt;
 }
 
-void colour_scalar(ContactView& v, std::size_t begin, std::size_t end, bool sums, double* gd,
-                   double* gr) {
+void colour_scalar(ContactView& v, std::size_t begin, std::size_t end, bool sums, bool frozen,
+                   double* gd, double* gr) {
   for (std::size_t s = begin; s < end; s += kLanes) {
     double d[kLanes], r[kLanes];
     LaneBlock& B = v.blk[s / kLanes];
-    for (int l = 0; l < kLanes; ++l) lane(B, l, v.v.data(), v.local_iterations, d[l], r[l]);
+    for (int l = 0; l < kLanes; ++l)
+      lane(B, l, v.v.data(), v.local_iterations, frozen, d[l], r[l]);
     if (sums) {
       gd[(s - begin) / kLanes] = (d[0] + d[1]) + (d[2] + d[3]);
       gr[(s - begin) / kLanes] = (r[0] + r[1]) + (r[2] + r[3]);
@@ -75,7 +76,7 @@ void colour_scalar(ContactView& v, std::size_t begin, std::size_t end, bool sums
 }
 
 // An overflow slot: per-body inverse masses (the dynamic piston moves along y only).
-inline void overflow_slot(ContactView& v, std::size_t s, double& d, double& r) {
+inline void overflow_slot(ContactView& v, std::size_t s, bool frozen, double& d, double& r) {
   LaneBlock& B = v.blk[s / kLanes];
   const int l = static_cast<int>(s % kLanes);
   const std::size_t i = v.bi(s), j = v.bj(s);
@@ -90,7 +91,10 @@ inline void overflow_slot(ContactView& v, std::size_t s, double& d, double& r) {
   for (int k = 0; k < v.local_iterations; ++k) {
     const double uhn = k ? un + B.wn[l] * (rn - rn0) : un;
     const double uht = k ? ut + B.wt[l] * (rt - rt0) : ut;
-    bipotential_step(uhn, uht, B.mu[l], B.gamma[l], rn, rt);
+    if (frozen)
+      bipotential_step_s(uhn, uht, B.sfix[l], B.mu[l], B.gamma[l], rn, rt);
+    else
+      bipotential_step(uhn, uht, B.mu[l], B.gamma[l], rn, rt);
   }
   const double dn = rn - rn0, dt = rt - rt0;
   d = dn * dn + dt * dt;
@@ -110,7 +114,8 @@ inline void overflow_slot(ContactView& v, std::size_t s, double& d, double& r) {
 
 }  // namespace
 
-void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* team) {
+void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* team,
+                bool frozen) {
   const std::size_t groups = v.overflow_begin / kLanes;
   static thread_local std::vector<double> gd, gr;
   if (sums) {
@@ -128,7 +133,7 @@ void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* 
       // member k takes groups [ng k / T, ng (k + 1) / T) of the colour
       const std::size_t g0 = ng * k / T, g1 = ng * (k + 1) / T;
       if (g1 > g0)
-        colour(v, b + g0 * kLanes, b + g1 * kLanes, sums, pd + b / kLanes + g0,
+        colour(v, b + g0 * kLanes, b + g1 * kLanes, sums, frozen, pd + b / kLanes + g0,
                pr + b / kLanes + g0);
       if (T > 1) team->barrier();
     }
@@ -145,12 +150,25 @@ void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* 
     }
   for (std::size_t s = v.overflow_begin; s < v.slots; ++s) {
     double d, r;
-    overflow_slot(v, s, d, r);
+    overflow_slot(v, s, frozen, d, r);
     d2 += d;
     r2 += r;
   }
   out.d2 = d2;
   out.r2 = r2;
+}
+
+void freeze_view(ContactView& v) {
+  for (std::size_t s = 0; s < v.slots; ++s) {
+    LaneBlock& B = v.blk[s / kLanes];
+    const int l = static_cast<int>(s % kLanes);
+    const BodyVel& I = v.v[v.bi(s)];
+    const BodyVel& J = v.v[v.bj(s)];
+    const double tx = -B.ny[l], ty = B.nx[l];
+    const double dvx = J.vx - I.vx, dvy = J.vy - I.vy;
+    const double ut = dvx * tx + dvy * ty - B.rj[l] * J.w - B.ri[l] * I.w + B.shift_t[l];
+    B.sfix[l] = B.mu[l] * std::fabs(ut);
+  }
 }
 
 double view_residual(const ContactView& v, double rho, double qnorm) {

@@ -28,7 +28,11 @@ struct SweepSums {
 };
 
 // One sweep; sums (when asked) in `out`. `team` null or of size 1: this thread only.
-void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* team);
+// frozen: the normal shift is the slots' sfix instead of mu |u_t| (bipotential_step_s).
+void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* team,
+                bool frozen = false);
+// sfix = mu |u_t| of every slot at the current velocities.
+void freeze_view(ContactView& v);
 
 // Residual of the view's current state, as contact_residual() (gauss_seidel.hpp).
 double view_residual(const ContactView& v, double rho, double qnorm);

@@ -67,7 +67,8 @@ __attribute__((target("avx2"), always_inline)) inline void gather(
 
 // One predictor-corrector step of the bipotential on the 4 lanes (bipotential.hpp).
 __attribute__((target("avx2"), always_inline)) inline void local_step(
-    const LaneBlock& B, bool first, __m256d un, __m256d ut, __m256d& rn, __m256d& rt) {
+    const LaneBlock& B, bool first, bool frozen, __m256d un, __m256d ut, __m256d& rn,
+    __m256d& rt) {
   const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd();
   __m256d uhn = un, uht = ut;
   if (!first) {
@@ -75,8 +76,8 @@ __attribute__((target("avx2"), always_inline)) inline void local_step(
     uht = _mm256_add_pd(ut, _mm256_mul_pd(_mm256_load_pd(B.wt), _mm256_sub_pd(rt, _mm256_load_pd(B.rt))));
   }
   const __m256d mu = _mm256_load_pd(B.mu), g = _mm256_load_pd(B.gamma);
-  const __m256d tn = _mm256_sub_pd(
-      rn, _mm256_mul_pd(g, _mm256_add_pd(uhn, _mm256_mul_pd(mu, _mm256_andnot_pd(sign, uht)))));
+  const __m256d s = frozen ? _mm256_load_pd(B.sfix) : _mm256_mul_pd(mu, _mm256_andnot_pd(sign, uht));
+  const __m256d tn = _mm256_sub_pd(rn, _mm256_mul_pd(g, _mm256_add_pd(uhn, s)));
   const __m256d tt = _mm256_sub_pd(rt, _mm256_mul_pd(g, uht));
   const __m256d at = _mm256_andnot_pd(sign, tt);
   const __m256d rns = _mm256_mul_pd(_mm256_add_pd(tn, _mm256_mul_pd(mu, at)), _mm256_load_pd(B.inv));
@@ -142,8 +143,8 @@ __attribute__((target("avx2"), always_inline)) inline void scatter(
 }  // namespace
 
 __attribute__((target("avx2"))) void colour_avx2(ContactView& v, std::size_t begin,
-                                                 std::size_t end, bool sums, double* gd,
-                                                 double* gr) {
+                                                 std::size_t end, bool sums, bool frozen,
+                                                 double* gd, double* gr) {
   char* __restrict vb = reinterpret_cast<char*>(v.v.data());
   LaneBlock* __restrict blk = v.blk.data();
   const int L = v.local_iterations;
@@ -161,8 +162,8 @@ __attribute__((target("avx2"))) void colour_avx2(ContactView& v, std::size_t beg
     __m256d rna = _mm256_load_pd(A.rn), rta = _mm256_load_pd(A.rt);
     __m256d rnb = _mm256_load_pd(B.rn), rtb = _mm256_load_pd(B.rt);
     for (int l = 0; l < L; ++l) {
-      local_step(A, l == 0, una, uta, rna, rta);
-      local_step(B, l == 0, unb, utb, rnb, rtb);
+      local_step(A, l == 0, frozen, una, uta, rna, rta);
+      local_step(B, l == 0, frozen, unb, utb, rnb, rtb);
     }
     const std::size_t k = (s - begin) / kLanes;
     scatter(vb, A, pa, rna, rta, sums, sums ? gd + k : sink, sums ? gr + k : sink + 1);
@@ -174,7 +175,7 @@ __attribute__((target("avx2"))) void colour_avx2(ContactView& v, std::size_t beg
     __m256d una, uta;
     gather(vb, A, pa, una, uta);
     __m256d rna = _mm256_load_pd(A.rn), rta = _mm256_load_pd(A.rt);
-    for (int l = 0; l < L; ++l) local_step(A, l == 0, una, uta, rna, rta);
+    for (int l = 0; l < L; ++l) local_step(A, l == 0, frozen, una, uta, rna, rta);
     const std::size_t k = (s - begin) / kLanes;
     scatter(vb, A, pa, rna, rta, sums, sums ? gd + k : sink, sums ? gr + k : sink + 1);
   }

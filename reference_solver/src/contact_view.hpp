@@ -32,13 +32,14 @@ struct BodyVel {
 // The kernel's (hot) fields stream through every sweep; the others live apart.
 #define DEM2D_LANE_FIELDS(X)                                                              \
   X(nx) X(ny) X(ri) X(rj) X(gamma) X(shift) X(shift_t) X(mu) X(wn) X(wt)                  \
-  X(imi) X(iIi) X(imj) X(iIj) X(inv) X(rn) X(rt)
+  X(imi) X(iIi) X(imj) X(iIj) X(inv) X(rn) X(rt) X(sfix)
 #define DEM2D_COLD_FIELDS(X) X(gshift) X(qn) X(qt)
 // nx, ny: normal; ri, rj: lever arms; gamma: bipotential step; shift, shift_t: what u_n,
 // u_t gain besides the bodies (gap shift, folded wall velocity); gshift: the gap shift
 // alone; mu: friction; wn, wt: local Delassus diagonal; imi, imj: inverse masses;
 // iIi, iIj: inverse inertia x lever arm; inv: 1 / (1 + mu^2), the slip projection's
-// denominator; rn, rt: impulses; qn, qt: free local velocities.
+// denominator; rn, rt: impulses; sfix: the frozen normal shift mu |u_t| (the fixed point
+// on s, bipotential.hpp); qn, qt: free local velocities.
 
 #define DEM2D_DECLARE(f) double f[kLanes];
 struct alignas(32) LaneBlock {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "anderson.hpp"
 #include "bipotential.hpp"
@@ -17,7 +18,7 @@ constexpr std::size_t kStreams = 4;
 // One contact: local bipotential solve, then the impulse increment pushed into the bodies.
 template <bool Sums>
 inline void solve_contact(Contact& c, Body* b, int local_iterations, double wn, double wt,
-                          double& sd, double& sr) {
+                          const double* s, double& sd, double& sr) {
   const double mu = c.mu;
   Body& bi = b[c.i];
   Body& bj = b[c.j];
@@ -28,12 +29,21 @@ inline void solve_contact(Contact& c, Body* b, int local_iterations, double wn, 
   const double ut = dvx * tx + dvy * ty - c.rj * bj.w - c.ri * bi.w;
   const double rn0 = c.rn, rt0 = c.rt;
   double rn = rn0, rt = rt0;
-  bipotential_step(un, ut, mu, c.gamma, rn, rt);
-  // Further local steps see u through the local block: u = u0 + W_aa (r - r0).
-  for (int l = 1; l < local_iterations; ++l) {
-    const double pn = rn, pt = rt;
-    bipotential_step(un + wn * (rn - rn0), ut + wt * (rt - rt0), mu, c.gamma, rn, rt);
-    if (rn == pn && rt == pt) break;  // local fixed point reached
+  if (s) {
+    bipotential_step_s(un, ut, *s, mu, c.gamma, rn, rt);
+    for (int l = 1; l < local_iterations; ++l) {
+      const double pn = rn, pt = rt;
+      bipotential_step_s(un + wn * (rn - rn0), ut + wt * (rt - rt0), *s, mu, c.gamma, rn, rt);
+      if (rn == pn && rt == pt) break;
+    }
+  } else {
+    bipotential_step(un, ut, mu, c.gamma, rn, rt);
+    // Further local steps see u through the local block: u = u0 + W_aa (r - r0).
+    for (int l = 1; l < local_iterations; ++l) {
+      const double pn = rn, pt = rt;
+      bipotential_step(un + wn * (rn - rn0), ut + wt * (rt - rt0), mu, c.gamma, rn, rt);
+      if (rn == pn && rt == pt) break;  // local fixed point reached
+    }
   }
   const double dn = rn - rn0, dt = rt - rt0;
   if (Sums) sr += rn * rn + rt * rt;
@@ -46,7 +56,7 @@ inline void solve_contact(Contact& c, Body* b, int local_iterations, double wn, 
 
 template <bool Sums>
 void sweep(std::vector<Contact>& cs, Body* b, int local_iterations, const double* wn,
-           const double* wt, double& d2, double& r2) {
+           const double* wt, const double* s, double& d2, double& r2) {
   double sd = 0, sr = 0;
   const std::size_t n = cs.size();
   // The order interleaves S streams over S consecutive blocks of the table: contacts
@@ -60,7 +70,7 @@ void sweep(std::vector<Contact>& cs, Body* b, int local_iterations, const double
   const bool local = local_iterations > 1 && wn && wt;
   auto solve = [&](std::size_t k) {
     solve_contact<Sums>(cs[k], b, local ? local_iterations : 1, local ? wn[k] : 0.0,
-                        local ? wt[k] : 0.0, sd, sr);
+                        local ? wt[k] : 0.0, s ? s + k : nullptr, sd, sr);
   };
   for (std::size_t k = 0; k < m; ++k)
     for (std::size_t s = 0; s < S; ++s) solve(k + s * m);
@@ -71,11 +81,11 @@ void sweep(std::vector<Contact>& cs, Body* b, int local_iterations, const double
 }  // namespace
 
 void gs_sweep(std::vector<Contact>& cs, Body* b, int local_iterations, const double* wn,
-              const double* wt, double& d2, double& r2, bool sums) {
+              const double* wt, double& d2, double& r2, bool sums, const double* s) {
   if (sums)
-    sweep<true>(cs, b, local_iterations, wn, wt, d2, r2);
+    sweep<true>(cs, b, local_iterations, wn, wt, s, d2, r2);
   else
-    sweep<false>(cs, b, local_iterations, wn, wt, d2, r2);
+    sweep<false>(cs, b, local_iterations, wn, wt, s, d2, r2);
 }
 
 double contact_residual(const std::vector<Contact>& cs, const Body* b, double rho, double qnorm,
@@ -105,6 +115,7 @@ double contact_residual(const std::vector<Contact>& cs, const Body* b, double rh
 
 namespace {
 constexpr double kJamResidual = 1e-3;
+constexpr int kOuter = 40;  // sweeps per update of the frozen shifts (measured: 0.83 a round)
 
 // Squared W-norms: of the velocity change since `prev`, and of v - v_free.
 void w_norms(const Body* b, const Body* prev, std::size_t nb, const BodyMetric& m, double& dch,
@@ -131,9 +142,22 @@ struct TableSpace {
   const SolveOptions& o;
   std::vector<Body> prev;
   TableImpulses imp{c, b};
+  std::vector<double> sfix;
+  bool frozen = false;
   const double* weights() { return o.wn; }
   void sweep(bool sums, double& d2, double& r2) {
-    gs_sweep(c, b, o.local_iterations, o.wn, o.wt, d2, r2, sums);
+    gs_sweep(c, b, o.local_iterations, o.wn, o.wt, d2, r2, sums, frozen ? sfix.data() : nullptr);
+  }
+  void freeze() {
+    sfix.resize(c.size());
+    for (std::size_t a = 0; a < c.size(); ++a) {
+      const Contact& k = c[a];
+      const Body& I = b[k.i];
+      const Body& J = b[k.j];
+      const double ut = (J.vx - I.vx) * -k.ny + (J.vy - I.vy) * k.nx - k.rj * J.w - k.ri * I.w;
+      sfix[a] = k.mu * std::fabs(ut);
+    }
+    frozen = true;
   }
   double residual() const { return contact_residual(c, b, o.rho, o.qnorm, o.qn, o.qt); }
   void save() { prev.assign(b, b + nb); }
@@ -158,9 +182,14 @@ struct ViewSpace {
     for (std::size_t k = 0; k < v.slots; ++k) wslot[k] = v.wn(k);
     return wslot.data();
   }
+  bool frozen = false;
+  void freeze() {
+    freeze_view(v);
+    frozen = true;
+  }
   void sweep(bool sums, double& d2, double& r2) {
     SweepSums ss;
-    sweep_view(v, sums, ss, o.isa, o.team);
+    sweep_view(v, sums, ss, o.isa, o.team, frozen);
     d2 = ss.d2;
     r2 = ss.r2;
   }
@@ -193,6 +222,8 @@ SolveResult solve(Space& sp, const BodyMetric& metric, const SolveOptions& o) {
   // A slow but well-posed solve has a small or falling residual and shrinking increments.
   const int window = o.fixed_sweeps ? 0 : o.jam_window;
   double res_prev = -1, imp_prev = -1, imp_prev2 = -1;
+  std::vector<double> seen;  // residuals at the plateau checks
+  int frozen_at = 0;
   Anderson aa;
   if (o.anderson > 0 && sp.weights()) aa.start(o.anderson, sp.imp, sp.weights());
   auto done = [&](SolveResult r) {
@@ -209,9 +240,13 @@ SolveResult solve(Space& sp, const BodyMetric& metric, const SolveOptions& o) {
     const bool measure =
         !o.fixed_sweeps && (k == 1 || k % 4 == 0 || k == o.max_iterations);
     const bool jam_check = window > 0 && k % window == 0;
+    const bool plateau_check = !res.frozen && o.plateau_window > 0 && !o.fixed_sweeps &&
+                               k % o.plateau_window == 0;
+    // Frozen: s is updated from the iterate every kOuter sweeps (the outer fixed point).
+    if (res.frozen && (k - frozen_at) % kOuter == 0) sp.freeze();
     // The sums |dr|^2, |r|^2 (NaN check, impulse growth) are taken on the sweeps that
     // look at them; a NaN stays a NaN until then.
-    const bool sums = measure || jam_check || k == half || k == o.max_iterations;
+    const bool sums = measure || jam_check || plateau_check || k == half || k == o.max_iterations;
     if (measure) sp.save();
     sp.sweep(sums, d2, r2);
     res.iterations = k;
@@ -223,6 +258,20 @@ SolveResult solve(Space& sp, const BodyMetric& metric, const SolveOptions& o) {
     }
     if (k == half) res.impulse_half = std::sqrt(r2);
     res.impulse_end = std::sqrt(r2);
+    if (plateau_check) {
+      seen.push_back(sp.residual());
+      const std::size_t n = seen.size();
+      if (n >= 16) {
+        const double recent = *std::min_element(seen.end() - 8, seen.end());
+        const double before = *std::min_element(seen.end() - 16, seen.end() - 8);
+        if (recent > 0.8 * before && seen.back() > o.tolerance) {
+          sp.freeze();
+          res.frozen = true;
+          frozen_at = k;
+          if (aa.on()) aa.start(o.anderson, sp.imp, sp.weights());
+        }
+      }
+    }
     if (jam_check) {
       const double rr = sp.residual(), imp = std::sqrt(r2);
       if (res_prev >= 0 && imp_prev2 >= 0 && rr > kJamResidual && rr > 0.9 * res_prev &&

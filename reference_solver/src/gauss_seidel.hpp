@@ -29,6 +29,13 @@ struct SolveOptions {
   bool fixed_sweeps = false;  // benchmark: run exactly max_iterations sweeps, no checks
   int anderson = 0;  // Anderson memory (anderson.hpp); 0: plain Gauss-Seidel
   int jam_window = 50;  // sweeps; 0: only the cap ends a failing solve
+  // Sweeps between plateau checks (0: off): once the best residual over the last 8 checks
+  // is no better than 0.8 x the best over the 8 before, the sweeps go on with the normal
+  // shift mu |u_t| frozen and updated every 40 sweeps (bipotential_step_s): Gauss-Seidel
+  // with the live coupling can circle a fixed point it does not reach (oedometer32 under
+  // the press, a 150-contact step: residual 9e-4 after 20 000 sweeps; frozen, 1e-4 in
+  // about 600, as Siconos's Lemke's exact answer confirms).
+  int plateau_window = 0;
   bool trace = false;  // print the measured sweeps to stderr (DEM2D_TRACE=1, debugging)
   SolveOrder order = SolveOrder::Sequential;
   Isa isa = Isa::Scalar;       // the coloured order's lanes
@@ -55,11 +62,14 @@ struct SolveResult {
   bool finite = true;
   double impulse_half = 0, impulse_end = 0;  // ||r|| at half the cap and at the end
   bool jammed = false;  // stopped early: residual stagnating while ||r|| keeps growing
+  bool frozen = false;  // went on with frozen shifts after a plateau
 };
 
 // One sweep; with `sums`, returns sum |dr|^2 and sum |r|^2 through the references.
+// s: the frozen normal shifts mu |u_t| per contact (bipotential_step_s), or null: live.
 void gs_sweep(std::vector<Contact>& c, Body* b, int local_iterations, const double* wn,
-              const double* wt, double& d2, double& r2, bool sums = true);
+              const double* wt, double& d2, double& r2, bool sums = true,
+              const double* s = nullptr);
 
 // The normalised residual of the local problem at the current impulses and velocities:
 //   ||r - P_K(r - rho u^)|| / rho  /  max(||q||, ||W r||, ||u||),   rho = 1 / w_ref,

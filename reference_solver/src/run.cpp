@@ -102,15 +102,19 @@ int run_command(const RunOptions& o) {
   meta["started"] = iso_utc_now();
   meta["host"] = host_info();
 
-  std::vector<std::string> extra = {"iterations", "residual", "change", "converged", "penetration"};
+  std::vector<std::string> extra = {"iterations", "residual", "change", "converged", "penetration",
+                                    "newton"};
   RunWriter out(o.out, extra);
   if (!o.dump_steps.empty()) std::filesystem::create_directories(o.dump_dir);
   Json warnings = Json::array();
   for (auto& w : sc.warnings) warnings.push(w);
   Json snapshots = Json::array();
 
-  long next_row = 0, next_snap = 0, not_converged = 0, unstable = 0, total_iterations = 0;
-  long tunnelled = 0, breakages = 0;
+  long next_row = 0, next_snap = 0, not_converged = 0, unstable = 0, infeasible = 0,
+       total_iterations = 0;
+  long tunnelled = 0, breakages = 0, newton_steps = 0, newton_converged = 0, newton_iterations = 0;
+  long checks_skipped = 0;
+  double newton_seconds = 0;
   double contact_sweeps = 0, solve_seconds = 0;
   // Where the solve's work goes, by how a step's Gauss-Seidel ended: converged, stopped
   // by the jam detector, or at the iteration cap (steps, sweeps, contact-sweeps, seconds).
@@ -139,7 +143,15 @@ int run_command(const RunOptions& o) {
       total_iterations += sr.iterations;
       contact_sweeps += static_cast<double>(sr.iterations) * sim.stepper().contacts().size();
       solve_seconds += rec.info.t_solve;
-      Ending& e = endings[sr.converged ? 0 : (sr.jammed ? 1 : 2)];
+      // how Gauss-Seidel ended (the Newton stage, when it ran, is counted apart)
+      Ending& e = endings[rec.info.gs_converged ? 0 : (sr.jammed ? 1 : 2)];
+      if (rec.info.newton_ran) {
+        ++newton_steps;
+        newton_converged += rec.info.newton.converged;
+        newton_iterations += rec.info.newton.iterations;
+        newton_seconds += rec.info.t_newton;
+      }
+      checks_skipped += rec.check_skipped;
       ++e.steps;
       e.sweeps += sr.iterations;
       e.contact_sweeps += static_cast<double>(sr.iterations) * sim.stepper().contacts().size();
@@ -169,7 +181,8 @@ int run_command(const RunOptions& o) {
                            Cell::opt(rec.rev.valid, rec.rev.syy), Cell::opt(rec.rev.valid, rec.rev.sxy),
                            static_cast<long>(w.n()), rec.contacts, w.broken, w.mass(),
                            w.kinetic_energy(), sr.iterations, sr.residual, sr.change,
-                           sr.converged ? 1 : 0, rec.info.penetration});
+                           sr.converged ? 1 : 0, rec.info.penetration,
+                           rec.info.newton_ran ? rec.info.newton.iterations : 0});
         ++next_row;
       }
       while (next_snap < static_cast<long>(snaps.size()) &&
@@ -191,6 +204,14 @@ int run_command(const RunOptions& o) {
         sj["file"] = stem;
         snapshots.push(sj);
         ++next_snap;
+      }
+      if (rec.info.certificate_ran && rec.info.certificate.infeasible) {
+        infeasible = 1;
+        status = "infeasible";
+        message = "step " + std::to_string(s) + " (t = " + py_repr(t) +
+                  " s) has no solution: " + rec.info.certificate.summary +
+                  "; the run stopped there, nothing broke on it";
+        break;
       }
       if (!sr.converged && p.stop_on_not_converged) {
         message = "step " + std::to_string(s) + " (t = " + py_repr(t) +
@@ -216,6 +237,7 @@ int run_command(const RunOptions& o) {
     Json fs = Json::object();
     fs["not_converged"] = not_converged;
     fs["unstable"] = unstable;
+    fs["infeasible"] = infeasible;
     meta["failed_steps"] = fs;
     meta["message"] = message;
     meta["warnings"] = warnings;
@@ -239,6 +261,12 @@ int run_command(const RunOptions& o) {
       by[names[k]] = e;
     }
     st["solves"] = by;
+    Json nw = Json::object();
+    nw["steps"] = newton_steps;
+    nw["converged"] = newton_converged;
+    nw["iterations"] = newton_iterations;
+    st["newton"] = nw;
+    st["breakage_checks_skipped_unconverged"] = checks_skipped;
     st["grains"] = static_cast<long>(sim.world().n());
     st["mass"] = sim.world().mass();
     meta["stats"] = st;
@@ -250,6 +278,7 @@ int run_command(const RunOptions& o) {
     Json bys = Json::object();
     for (int k = 0; k < 3; ++k) bys[names[k]] = endings[k].seconds;
     tm["solve_seconds_by_ending"] = bys;
+    tm["newton_seconds"] = newton_seconds;
     meta["timing"] = tm;
     out.finish(meta);
   } catch (const std::exception& e) {

@@ -19,6 +19,7 @@ Parameters parameters_from_scene(const Scene& s) {
   st.order = s.str("engine.reference.solve_order") == "coloured" ? SolveOrder::Coloured
                                                                   : SolveOrder::Sequential;
   st.threads = static_cast<int>(s.integer("engine.reference.threads"));
+  st.newton_iterations = static_cast<int>(s.integer("engine.reference.newton_iterations"));
   p.stress_window = s.num("stress_window");
   p.stop_on_not_converged = s.str("engine.reference.on_not_converged") == "stop";
   if (s.has_table("fragmentation") && s.flag("fragmentation.enabled")) {

@@ -25,6 +25,7 @@
 #include "stepper.hpp"
 
 #include "fc2d.hpp"
+#include "newton.hpp"
 #include "parallel.hpp"
 
 #include <algorithm>
@@ -181,6 +182,7 @@ StepInfo Stepper::step(double t, bool timing) {
   if (w_.has_piston && !w_.dynamic_piston())
     for (const Contact& c : cs) kinematic = kinematic || c.j == static_cast<int>(n) + kPiston;
   o.jam_window = kinematic ? p_.jam_window : 0;
+  o.plateau_window = kinematic ? 0 : p_.jam_window;  // a stall without a jam: restart cold
   o.trace = std::getenv("DEM2D_TRACE") != nullptr;
   o.order = p_.order;
   o.isa = p_.scalar ? Isa::Scalar : best_isa();
@@ -191,6 +193,39 @@ StepInfo Stepper::step(double t, bool timing) {
     o.team = want > 1 ? team_.get() : nullptr;
   }
   info.solve = gauss_seidel(cs, b, nb, metric_, o);
+  info.gs_converged = info.solve.converged;
+  // 4b. What Gauss-Seidel leaves unconverged, semismooth Newton finishes (newton.hpp),
+  // from its iterate; and under an imposed velocity, an LP proves when there is nothing
+  // to converge to (certificate.hpp).
+  if (info.solve.finite && !info.solve.converged && p_.newton_iterations > 0) {
+    const double tn0 = now();
+    NewtonOptions no = newton_options(o);
+    no.max_iterations = p_.newton_iterations;
+    info.newton = newton_solve(cs, b, nb, metric_, no);
+    if (info.newton.finite && !info.newton.converged) {
+      // A second try, cold, with the natural map's rho halved: each converges steps the
+      // other does not (measured on oedometer32's hard steps).
+      const NewtonResult first = info.newton;
+      apply_impulses(cs, b, nb, metric_, std::vector<double>(2 * cs.size(), 0.0));
+      no.gamma = 0.5;
+      info.newton = newton_solve(cs, b, nb, metric_, no);
+      info.newton.iterations += first.iterations;
+      info.newton.factorizations += first.factorizations;
+      info.newton.restarts += first.restarts + 1;
+    }
+    info.newton_ran = true;
+    info.t_newton = now() - tn0;
+    if (!info.newton.finite) info.solve.finite = false;
+    if (info.newton.converged) {
+      info.solve.converged = true;
+      info.solve.jammed = false;
+      info.solve.residual = info.newton.residual;
+    }
+  }
+  if (info.solve.finite && !info.solve.converged && kinematic) {
+    info.certificate = normal_infeasibility(cs, metric_.free.data(), nb);
+    info.certificate_ran = true;
+  }
   double t2 = timing ? now() : 0;
   info.t_detect = t1 - t0;
   info.t_solve = t2 - t1;

@@ -4,8 +4,10 @@
 #include <string>
 #include <vector>
 
+#include "certificate.hpp"
 #include "contact_table.hpp"
 #include "gauss_seidel.hpp"
+#include "newton_options.hpp"
 #include "grid.hpp"
 #include "parallel.hpp"
 #include "world.hpp"
@@ -25,15 +27,22 @@ struct StepParams {
   int anderson = 0;     // Anderson memory of the sweeps (0: plain Gauss-Seidel)
   SolveOrder order = SolveOrder::Sequential;
   int threads = 1;      // coloured order: threads (0: as many as pay, see stepper.cpp)
+  int newton_iterations = 0;  // the second stage's cap (0: Gauss-Seidel only)
   bool scalar = false;  // coloured order: the scalar lanes even where AVX2 is there
 };
 
 struct StepInfo {
-  SolveResult solve;
+  SolveResult solve;          // converged: by Gauss-Seidel or by the Newton stage
+  bool gs_converged = false;  // Gauss-Seidel alone converged
+  bool newton_ran = false;
+  NewtonResult newton;
+  bool certificate_ran = false;
+  Certificate certificate;    // infeasible: no solution exists (a proof), see certificate.hpp
   DetectStats detect;
   double penetration = 0;  // largest overlap at the end of the step, m
   double qnorm = 0;
   double t_detect = 0, t_solve = 0;  // seconds (only when timing is on)
+  double t_newton = 0;               // seconds in the Newton stage (in t_solve)
 };
 
 class Stepper {
