@@ -45,9 +45,11 @@ class Case:
 
 
 CASES = (
-    Case("oedometer32", "scenes/oedometer32.toml", ("duration=0.002", "snapshot_times=[0.002]"),
-         why="the velocity-driven study, first 2 ms: contact at 0.43 ms and the first "
-             "breakages (YADE: about 3 s)"),
+    Case("oedometer32", "scenes/oedometer32.toml", ("duration=0.005", "snapshot_times=[0.005]"),
+         why="the paper's oedometer under the press, first 5 ms: loading from the first "
+             "step and the first breakage (reference 3.6 ms, YADE 4.2 ms; YADE: about 8 s)"),
+    Case("oedometer80", "scenes/oedometer80.toml", ("duration=0.008", "snapshot_times=[0.008]"),
+         why="the study scene's first packing, first 8 ms: its first breakages"),
     Case("oedometer32_pressure", "scenes/oedometer32_pressure.toml",
          ("duration=0.005", "snapshot_times=[0.005]"),
          why="the pressure-driven twin, first 5 ms (YADE: about 5 s)"),

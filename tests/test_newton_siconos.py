@@ -1,9 +1,9 @@
 """Semismooth Newton (dem2d local-solve --newton) against Siconos 4.4 on two oedometer32
-steps that Gauss-Seidel leaves unconverged in the stepper (2000 and 2500, 190 and 298
-contacts): both answers pass the shared residual and agree on the piston's total normal
+steps that Gauss-Seidel leaves unconverged in the stepper (2600 and 2920 under the press,
+116 and 192 contacts; 3 000 sweeps there): both answers pass the shared residual and agree on the piston's total normal
 impulse (reactions are not unique in a hyperstatic packing: never compared raw).
 Siconos: fc2d_lexicolemke (a pivoting method: exact up to round-off on these sizes) on
-both, fc2d_nsgs_dense on the smaller one (it needs seconds there, half a minute on 2500).
+both; its Gauss-Seidel, fc2d_nsgs_dense, does not converge on 2600 in 200 000 sweeps either.
 The W-form certificate finds no ray: the normal problem of both steps is feasible."""
 import json
 import subprocess
@@ -18,14 +18,14 @@ from comparison.paths import DEM2D
 from conftest import REPO
 
 TOL = 1e-6
-STEPS = (2000, 2500)
+STEPS = (2600, 2920)
 
 
 @pytest.fixture(scope="module")
 def dumps(tmp_path_factory):
     d = tmp_path_factory.mktemp("newton_dumps")
     run = subprocess.run([str(DEM2D), "run", str(REPO / "scenes/oedometer32.toml"),
-                          "--out", str(d / "run"), "--set", "duration=0.026",
+                          "--out", str(d / "run"), "--set", "duration=0.0293",
                           "--set", "snapshot_times=[]",
                           "--dump-problem", ",".join(map(str, STEPS)), str(d)],
                          capture_output=True, text=True)
@@ -69,8 +69,10 @@ def test_newton_and_siconos_agree_on_a_stalled_oedometer_step(dumps, step, tmp_p
     assert fc2d.dem2d_residual(prob, r_ours) <= TOL     # no penetrating self-stress either
     p_ours = r_ours[0::2][piston].sum()
 
-    solvers = ("lemke", "nsgs") if step == STEPS[0] else ("lemke",)
-    for solver in solvers:
+    if step == STEPS[0]:
+        with pytest.raises(AssertionError):   # Gauss-Seidel circles on this step, Siconos's too
+            siconos(prob, "nsgs", TOL * 1e-2)
+    for solver in ("lemke",):
         r_sic = siconos(prob, solver, TOL * 1e-2)
         assert fc2d.residual(prob, r_sic) < 10 * TOL, solver
         p_sic = r_sic[0::2][piston].sum()

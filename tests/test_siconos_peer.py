@@ -30,11 +30,11 @@ def test_siconos_and_dem2d_solve_a_dumped_oedometer_step(tmp_path):
     assert sic.numberOfContacts == prob.contacts
     assert np.allclose(sn.SBM_to_dense(sic.M.matrix1), prob.dense(), rtol=0, atol=1e-14)
     P = sn.FrictionContactProblem(2, prob.dense(), prob.q, prob.mu)
-    so = sn.SolverOptions(sn.SICONOS_FRICTION_2D_NSGS)
-    so.dparam[sn.SICONOS_DPARAM_TOL] = TOL * 1e-2
-    so.iparam[sn.SICONOS_IPARAM_MAX_ITER] = 200000
+    # Siconos's exact pivoting solver (its Gauss-Seidel, fc2d_nsgs_dense, plateaus on
+    # this settled, hyperstatic packing above 1e-6 in 2e5 sweeps, as plain GS does)
+    so = sn.SolverOptions(sn.SICONOS_FRICTION_2D_LEMKE)
     r_sic, u_sic = np.zeros(2 * prob.contacts), np.zeros(2 * prob.contacts)
-    assert sn.fc2d_nsgs_dense(P, r_sic, u_sic, so) == 0
+    assert sn.fc2d_lexicolemke(P, r_sic, u_sic, so) == 0
 
     assert fc2d.residual(prob, r_sic) < 10 * TOL
     piston = np.array([j == -4 for _, j in pairs])

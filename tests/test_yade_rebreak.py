@@ -2,7 +2,8 @@
 
 scenes/verification/disc_break.toml without its max_generation line: the 5 mm disc breaks
 at 393 N under the pressure ramp, the piston goes on crushing the fragments, and those of
-radius >= min_radius (a/2 = 2.5 mm, a/3 = 1.67 mm, then 1.25 mm) break again; none below.
+radius >= min_radius (1 mm here: a/2 = 2.5 mm, a/3 = 1.67 mm, then 1.25 mm) break again;
+none below. (The default, 2 mm, leaves the a/3 fragments on the load axis whole.)
 """
 import subprocess
 from pathlib import Path
@@ -40,10 +41,10 @@ def run(scene, out, *sets):
 
 
 def test_fragments_break_again_down_to_min_radius(no_cap, tmp_path):
-    r = run(no_cap, tmp_path / "default")
+    r = run(no_cap, tmp_path / "default", "fragmentation.min_radius=0.001")
     b = r.breakage
     assert b.generation.max() >= 2                       # fragments of fragments broke
-    assert (b.radius >= 1e-3).all()                       # min_radius default 1 mm
+    assert (b.radius >= 1e-3).all()                       # min_radius 1 mm
     assert b.radius.min() < 2e-3
     h = r.history
     assert h.grains.iloc[-1] == 1 + 11 * len(b) and h.broken.iloc[-1] == len(b)
@@ -65,5 +66,6 @@ def test_a_grain_below_min_radius_never_breaks(no_cap, tmp_path):
 
 
 def test_max_generation_still_caps(no_cap, tmp_path):
-    r = run(no_cap, tmp_path / "cap2", "fragmentation.max_generation=2")
+    r = run(no_cap, tmp_path / "cap2", "fragmentation.max_generation=2",
+            "fragmentation.min_radius=0.001")
     assert set(r.breakage.generation) == {0, 1}

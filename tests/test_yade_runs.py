@@ -215,11 +215,11 @@ def test_too_large_dt_safety_is_unstable_exit_3(runs):
 
 
 def test_slow_blow_up_of_the_compressed_packing_is_unstable_exit_3(runs):
-    """dt_safety 1.0 is stable for one contact but not for the jammed, fragmented packing
+    """dt_safety 0.9 is stable for one contact but not for the jammed, fragmented packing
     (a kinematic piston, fragments that do not break again): its stiffest modes grow
     slowly under an energy bound that the piston's work keeps high; the velocity
-    correlation between consecutive steps catches them (at 31 ms on oedometer32)."""
-    p, out = runs("slow_blow_up", oedometer(), "engine.yade.dt_safety=1.0", "snapshot_times=[]",
+    correlation between consecutive steps catches them (at 37.6 ms on oedometer32)."""
+    p, out = runs("slow_blow_up", oedometer(), "engine.yade.dt_safety=0.9", "snapshot_times=[]",
                   "piston.control=velocity", "fragmentation.max_generation=1", "stress_window=0",
                   touching_piston())
     assert p.returncode == 3, p.stderr[-2000:]

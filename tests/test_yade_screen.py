@@ -156,7 +156,8 @@ def probe_run(tmp_path, mode, duration, every, *sets):
     result = tmp_path / f"{mode}.json"
     cmd = ["/usr/bin/python3", "-c", SCRIPT, str(STUDY), str(result), mode, str(every),
            f"duration={duration}", "snapshot_times=[]", touching_piston(),
-           "fragmentation.max_generation=3", *sets]
+           # a stiffer press than the study's: breakages at 1 and 12.2 ms (a fragment too)
+           "piston.stiffness=3e6", "fragmentation.max_generation=3", *sets]
     p = subprocess.run(cmd, env=engine.env(), capture_output=True, text=True, timeout=1200,
                        cwd=REPO)
     assert p.returncode == 0, p.stderr[-3000:]
@@ -164,7 +165,7 @@ def probe_run(tmp_path, mode, duration, every, *sets):
 
 
 def test_window_means_and_screen_on_real_states(tmp_path):
-    r = probe_run(tmp_path, "check", 0.008, PROBE_EVERY)
+    r = probe_run(tmp_path, "check", 0.0125, PROBE_EVERY)
     assert r["states"] >= 30 and r["tested"] >= 300, r
     assert r["breakages_seen"] >= 2 and len(r["dt_values"]) >= 3, r   # follow, set_step, K grew
     assert r["f_max"] >= 1.0                          # breaking states were probed

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <tuple>
 
 #include "anderson.hpp"
 #include "bipotential.hpp"
@@ -148,6 +149,17 @@ struct TableSpace {
   void sweep(bool sums, double& d2, double& r2) {
     gs_sweep(c, b, o.local_iterations, o.wn, o.wt, d2, r2, sums, frozen ? sfix.data() : nullptr);
   }
+  std::vector<Body> kept_b;
+  std::vector<std::pair<double, double>> kept_r;
+  void keep() {
+    kept_b.assign(b, b + nb);
+    kept_r.resize(c.size());
+    for (std::size_t a = 0; a < c.size(); ++a) kept_r[a] = {c[a].rn, c[a].rt};
+  }
+  void restore() {
+    std::copy(kept_b.begin(), kept_b.end(), b);
+    for (std::size_t a = 0; a < c.size(); ++a) std::tie(c[a].rn, c[a].rt) = kept_r[a];
+  }
   void freeze() {
     sfix.resize(c.size());
     for (std::size_t a = 0; a < c.size(); ++a) {
@@ -187,6 +199,17 @@ struct ViewSpace {
     freeze_view(v);
     frozen = true;
   }
+  std::vector<BodyVel> kept_v;
+  std::vector<std::pair<double, double>> kept_r;
+  void keep() {
+    kept_v = v.v;
+    kept_r.resize(v.slots);
+    for (std::size_t s = 0; s < v.slots; ++s) kept_r[s] = {v.rn(s), v.rt(s)};
+  }
+  void restore() {
+    v.v = kept_v;
+    for (std::size_t s = 0; s < v.slots; ++s) std::tie(v.rn(s), v.rt(s)) = kept_r[s];
+  }
   void sweep(bool sums, double& d2, double& r2) {
     SweepSums ss;
     sweep_view(v, sums, ss, o.isa, o.team, frozen);
@@ -224,6 +247,8 @@ SolveResult solve(Space& sp, const BodyMetric& metric, const SolveOptions& o) {
   double res_prev = -1, imp_prev = -1, imp_prev2 = -1;
   std::vector<double> seen;  // residuals at the plateau checks
   int frozen_at = 0;
+  double frozen_residual = 0;
+  bool thawed = false;  // the frozen sweeps ran away once: live to the end
   Anderson aa;
   if (o.anderson > 0 && sp.weights()) aa.start(o.anderson, sp.imp, sp.weights());
   auto done = [&](SolveResult r) {
@@ -240,10 +265,23 @@ SolveResult solve(Space& sp, const BodyMetric& metric, const SolveOptions& o) {
     const bool measure =
         !o.fixed_sweeps && (k == 1 || k % 4 == 0 || k == o.max_iterations);
     const bool jam_check = window > 0 && k % window == 0;
-    const bool plateau_check = !res.frozen && o.plateau_window > 0 && !o.fixed_sweeps &&
+    const bool plateau_check = !res.frozen && !thawed && o.plateau_window > 0 && !o.fixed_sweeps &&
                                k % o.plateau_window == 0;
     // Frozen: s is updated from the iterate every kOuter sweeps (the outer fixed point).
-    if (res.frozen && (k - frozen_at) % kOuter == 0) sp.freeze();
+    if (res.frozen && (k - frozen_at) % kOuter == 0) {
+      // With a stale s the frozen problem can be unbounded (a self-stress d in the
+      // cones with (q + s).d < 0): impulses run away. Back to the state at the freeze,
+      // live again, and the rest for Newton.
+      const double rr = sp.residual();
+      if (!std::isfinite(rr) || rr > 10.0 * frozen_residual) {
+        sp.restore();
+        sp.frozen = res.frozen = false;
+        thawed = true;
+        if (aa.on()) aa.start(o.anderson, sp.imp, sp.weights());
+      } else {
+        sp.freeze();
+      }
+    }
     // The sums |dr|^2, |r|^2 (NaN check, impulse growth) are taken on the sweeps that
     // look at them; a NaN stays a NaN until then.
     const bool sums = measure || jam_check || plateau_check || k == half || k == o.max_iterations;
@@ -251,6 +289,13 @@ SolveResult solve(Space& sp, const BodyMetric& metric, const SolveOptions& o) {
     sp.sweep(sums, d2, r2);
     res.iterations = k;
     if (!sums) continue;
+    if ((!std::isfinite(d2) || !std::isfinite(r2)) && res.frozen) {
+      sp.restore();  // the frozen problem ran away (see above)
+      sp.frozen = res.frozen = false;
+      thawed = true;
+      if (aa.on()) aa.start(o.anderson, sp.imp, sp.weights());
+      continue;
+    }
     if (!std::isfinite(d2) || !std::isfinite(r2)) {
       res.finite = false;
       res.change = res.residual = NAN;
@@ -265,6 +310,8 @@ SolveResult solve(Space& sp, const BodyMetric& metric, const SolveOptions& o) {
         const double recent = *std::min_element(seen.end() - 8, seen.end());
         const double before = *std::min_element(seen.end() - 16, seen.end() - 8);
         if (recent > 0.8 * before && seen.back() > o.tolerance) {
+          sp.keep();
+          frozen_residual = seen.back();
           sp.freeze();
           res.frozen = true;
           frozen_at = k;

@@ -277,8 +277,8 @@ int run_command(const RunOptions& o) {
     tm["gs_ns_per_contact_sweep"] = contact_sweeps > 0 ? 1e9 * solve_seconds / contact_sweeps : 0.0;
     Json bys = Json::object();
     for (int k = 0; k < 3; ++k) bys[names[k]] = endings[k].seconds;
+    tm["newton_seconds"] = newton_seconds;  // (before the nested object: tests mask timing)
     tm["solve_seconds_by_ending"] = bys;
-    tm["newton_seconds"] = newton_seconds;
     meta["timing"] = tm;
     out.finish(meta);
   } catch (const std::exception& e) {

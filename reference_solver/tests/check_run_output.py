@@ -58,7 +58,7 @@ def main():
                     print(f"{scene}: run.json lacks {key}")
                     fails += 1
             extra = run.extra_columns
-            if extra != ["iterations", "residual", "change", "converged", "penetration"]:
+            if extra != ["iterations", "residual", "change", "converged", "penetration", "newton"]:
                 print(f"{scene}: extra columns {extra}")
                 fails += 1
             if (run.status == "ok") != (p.returncode == 0):
@@ -69,10 +69,13 @@ def main():
                 fails += 1
             print(f"{scene}: {run.status}, {len(run.history)} rows, "
                   f"{len(run.breakage)} breakages, {len(run.snapshots)} snapshots")
-        # The jam: every row flagged, counted in failed_steps.
+        # The jam: proven to have no solution at its first step (status infeasible), that
+        # row flagged, the run stopped there.
         run = read_run(Path(tmp) / "jam")
-        if not (run.history.converged == 0).all() or run.meta["failed_steps"]["not_converged"] != 50:
-            print("jam: not every step flagged")
+        if run.status != "infeasible" or run.meta["failed_steps"]["infeasible"] != 1 \
+                or not (run.history.converged == 0).all() or run.meta["steps"] != 1:
+            print(f"jam: expected status infeasible at step 1, got {run.status} after "
+                  f"{run.meta['steps']} steps")
             fails += 1
         if run.history.piston_y.isna().any() or not run.history.rev_syy.notna().all():
             print("jam: piston or rev columns empty")

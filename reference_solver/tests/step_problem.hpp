@@ -57,6 +57,7 @@ inline std::unique_ptr<StepProblem> capture_step(const dem2d::Scene& sc, int bef
   dem2d::StepParams sp = par.step;
   sp.max_iterations = sweeps;
   sp.jam_window = 0;
+  sp.newton_iterations = 0;  // the state Gauss-Seidel leaves, for the tests to finish
   p->stepper->set_params(sp);
   p->info = p->stepper->step(before * dt);
   const auto& t = p->stepper->contacts();

@@ -4,6 +4,7 @@
 // impulse must grow with the iteration cap. NaN/Inf ends a run as "unstable".
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "helpers.hpp"
@@ -38,7 +39,8 @@ double piston_force_with_cap(int cap) {
   // self-stress (Anderson's extrapolation, refused there, makes them erratic instead).
   Scene sc = scene_from_text(kJam, {"engine.reference.max_iterations=" + std::to_string(cap),
                                     "engine.reference.jam_window=0",
-                                    "engine.reference.anderson_memory=0"});
+                                    "engine.reference.anderson_memory=0",
+                                    "engine.reference.newton_iterations=0"});
   Simulation sim(world_from_scene(sc), parameters_from_scene(sc));
   StepRecord rec;
   EXPECT_TRUE(sim.advance(rec));
@@ -55,7 +57,9 @@ TEST(Jam, EveryStepFlaggedNotConverged) {
   for (int k = 0; k < 20; ++k) {
     ASSERT_TRUE(sim.advance(rec));
     EXPECT_FALSE(rec.info.solve.converged) << "step " << k;
-    EXPECT_TRUE(rec.info.solve.jammed || rec.info.solve.iterations == 1000);
+    EXPECT_TRUE(rec.info.solve.jammed || rec.info.solve.iterations == 3000);
+    // and every step carries the proof that it has no solution
+    EXPECT_TRUE(rec.info.certificate_ran && rec.info.certificate.infeasible) << k;
     EXPECT_GT(rec.info.solve.residual, 1e-3);
   }
 }
@@ -65,7 +69,9 @@ TEST(Jam, ImpulseGrowsWithTheCap) {
   EXPECT_GT(f1000, 5 * f100);  // no solution: the answer is whatever the cap makes it
 }
 
-TEST(Jam, RunReportsNotConvergedAndExit3) {
+// The run proves at its first step that there is no solution (the LP's Farkas ray,
+// certificate.hpp), says so, stops there and breaks nothing.
+TEST(Jam, RunProvesNoSolutionAndStops) {
   std::string d = temp_dir();
   std::string scene = write_file(d, "jam.toml", kJam);
   RunOptions o;
@@ -73,41 +79,26 @@ TEST(Jam, RunReportsNotConvergedAndExit3) {
   o.out = d + "/out";
   EXPECT_EQ(run_command(o), 3);
   std::string meta = slurp(d + "/out/run.json");
-  EXPECT_NE(meta.find("\"status\": \"not_converged\""), std::string::npos);
-  EXPECT_NE(meta.find("\"not_converged\": 50"), std::string::npos);  // all 50 steps
-  // stats.solves: every step ended by the jam detector (60 sweeps: three windows of 20).
-  auto field = [&](const std::string& ending, const std::string& key) {
-    size_t at = meta.find("\"" + key + "\": ", meta.find("\"" + ending + "\": {"));
-    return at == std::string::npos ? -1.0 : std::stod(meta.substr(at + key.size() + 4));
-  };
-  EXPECT_EQ(field("jam_detected", "steps"), 50);
-  EXPECT_EQ(field("jam_detected", "sweeps"), 50 * 60);
-  EXPECT_EQ(field("converged", "steps"), 0);
-  EXPECT_EQ(field("iteration_cap", "steps"), 0);
+  EXPECT_NE(meta.find("\"status\": \"infeasible\""), std::string::npos);
+  EXPECT_NE(meta.find("\"infeasible\": 1"), std::string::npos);
+  EXPECT_NE(meta.find("\"steps\": 1,"), std::string::npos);
+  EXPECT_NE(meta.find("has no solution: infeasible: a ray"), std::string::npos);
+  EXPECT_NE(meta.find("\"breakages\": 0"), std::string::npos);
+  // the one row (step 1) says not converged
   std::string hist = slurp(d + "/out/history.csv");
-  EXPECT_EQ(hist.find(",1,0.0"), std::string::npos);  // no row claims converged = 1...
-  // ... and every row's converged column is 0.
-  size_t rows = 0, zeros = 0, pos = hist.find('\n') + 1;
-  while (pos < hist.size()) {
-    size_t e = hist.find('\n', pos);
-    std::string line = hist.substr(pos, e - pos);
-    ++rows;
-    // converged is the second-to-last column.
-    size_t last = line.rfind(','), prev = line.rfind(',', last - 1);
-    if (line.substr(prev + 1, last - prev - 1) == "0") ++zeros;
-    pos = e + 1;
-  }
-  EXPECT_EQ(rows, 6u);
-  EXPECT_EQ(zeros, rows);
+  EXPECT_EQ(std::count(hist.begin(), hist.end(), '\n'), 2);
 }
 
+// on_not_converged = "stop": a step that stays unconverged (Gauss-Seidel capped at one
+// sweep, no Newton stage) ends the run at once.
 TEST(Jam, StopOption) {
   std::string d = temp_dir();
-  std::string scene = write_file(d, "jam.toml", kJam);
+  std::string scene = write_file(d, "col.toml", slurp("scenes/verification/column.toml"));
   RunOptions o;
   o.scene = scene;
   o.out = d + "/out";
-  o.sets = {"engine.reference.on_not_converged=stop"};
+  o.sets = {"engine.reference.on_not_converged=stop", "engine.reference.max_iterations=1",
+            "engine.reference.newton_iterations=0"};
   EXPECT_EQ(run_command(o), 3);
   std::string meta = slurp(d + "/out/run.json");
   EXPECT_NE(meta.find("\"steps\": 1,"), std::string::npos);
