@@ -75,13 +75,15 @@ docs:
 # oedometer32: the paper's 32 discs of 10 mm; seed 4 is the first of seeds 1-12 whose
 # settled packing has no column of vertically stacked grains from the floor and no stack
 # of more than 3 (comparison/packing.py; seed 1, the earlier packing, had columns of 6).
-# oedometer80: the study scene's five packings, diameters 10 mm +- 20 %.
+# oedometer80: the study scene's five packings, diameters 10 mm +- 20 %, seated under
+# 50 kPa after settling (as a rig seats a sample before loading: unseated, the loose top
+# collapsed under the first load and the pre-break curves changed by 4 % between dt levels).
 PACK := $(DEM2D) pack --friction 0.2 --dt 1e-5 --tolerance 1e-5 --max-iterations 2000 \
         --rest-speed 1e-5 --rest-steps 1000 --quiet
 packing: build
 	$(PACK) --n 32 --radius 0.005 --width 0.045 --seed 4 --out scenes/oedometer32.grains.csv
 	mkdir -p scenes/packings/oedometer80
-	for s in 1 2 3 4 5; do $(PACK) --n 80 --radius 0.004 --radius-max 0.006 --width 0.09 \
+	for s in 1 2 3 4 5; do $(PACK) --n 80 --radius 0.004 --radius-max 0.006 --width 0.09 --seat-pressure 5e4 \
 	  --seed $$s --out scenes/packings/oedometer80/seed$$s.grains.csv || exit 1; done
 
 clean:

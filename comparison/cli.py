@@ -71,7 +71,7 @@ def cmd_regold(a):
 
 def cmd_convergence(a):
     from . import convergence
-    return convergence.main(kind=a.kind, mode=a.mode, jobs=a.jobs)
+    return convergence.main(kind=a.kind, mode=a.mode, jobs=a.jobs, seed=a.seed)
 
 
 def cmd_sensitivity(a):
@@ -150,7 +150,11 @@ def parser():
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("convergence", help="dt and YADE-stiffness convergence tables "
                        "(results/convergence/, README)")
-    p.add_argument("--kind", choices=["dt", "stiffness", "all"], default="all")
+    p.add_argument("--kind", choices=["dt", "unseen", "stiffness", "all"], default="all",
+                   help="dt: the three scenes refined in dt; unseen: a packing never seen "
+                        "(40 discs of radii 4-6 mm, 70 mm box) run to its end and refined; "
+                        "stiffness: YADE at young 1e9-1e11 against the reference")
+    p.add_argument("--seed", type=int, help="the unseen packing's seed (default: the clock's)")
     p.add_argument("--mode", choices=["quick", "full"], default="full")
     p.add_argument("--jobs", type=int, default=2)
     p.set_defaults(func=cmd_convergence)

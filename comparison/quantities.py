@@ -90,19 +90,40 @@ def scalars(run):
     return out
 
 
+def cm_index(s1, s2, sigma_t, sigma_c):
+    """The Coulomb-Mohr index of principal stresses s1 >= s2 (tension positive): >= 1
+    fails (reference_solver/src/coulomb_mohr.hpp, piece by piece)."""
+    if s2 >= 0:
+        return s1 / sigma_t
+    if s1 <= 0:
+        return -s2 / sigma_c
+    return s1 / sigma_t - s2 / sigma_c
+
+
 def first_break(run, c=None):
-    """Time, displacement, piston stress just before, id and place of the first breakage."""
+    """Time, displacement, piston stress just before, id and place of the first breakage
+    (of several on one step, the one with the largest Coulomb-Mohr index)."""
     c = curves(run) if c is None else c
     nan = float("nan")
     if not len(run.breakage):
         return {"first_break_time": nan, "first_break_displacement": nan,
-                "first_break_stress": nan, "first_break_id": None,
+                "first_break_stress": nan, "first_break_id": None, "first_break_ids": "",
                 "first_break_x": nan, "first_break_y": nan}
-    b = run.breakage.sort_values(["time", "id"]).iloc[0]
+    scene, _ = scene_of(run)
+    first = run.breakage[run.breakage["time"] == run.breakage["time"].min()]
+    if scene is not None and len(first) > 1:
+        # several grains break on one step (an impact): the first is the most
+        # overloaded one, not the lowest id
+        idx = first.apply(lambda r: cm_index(r["s1"], r["s2"],
+                                             float(scene["material.tensile_strength"]),
+                                             float(scene["material.compressive_strength"])),
+                          axis=1)
+        first = first.assign(_idx=idx).sort_values(["_idx", "id"], ascending=[False, True])
+    b = first.iloc[0]
+    ids = " ".join(str(int(i)) for i in first["id"])
     t = float(b["time"])
     before = c["time"] <= t + 1e-12
     stress = float(np.nanmax(c["piston_stress"][before])) if before.any() else nan
-    scene, _ = scene_of(run)
     width = float(scene["box.width"]) if scene is not None else nan
     h = run.history
     k = int(np.searchsorted(h["time"].to_numpy(float), t - 1e-12))
@@ -110,4 +131,5 @@ def first_break(run, c=None):
     return {"first_break_time": t,
             "first_break_displacement": float(align.to_abscissa(run, "displacement", [t])[0]),
             "first_break_stress": stress, "first_break_id": int(b["id"]),
+            "first_break_ids": ids,
             "first_break_x": float(b["x"]) / width, "first_break_y": float(b["y"]) / height}

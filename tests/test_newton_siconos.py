@@ -1,10 +1,11 @@
 """Semismooth Newton (dem2d local-solve --newton) against Siconos 4.4 on two oedometer32
-steps that Gauss-Seidel leaves unconverged in the stepper (2600 and 2920 under the press,
-116 and 192 contacts; 3 000 sweeps there): both answers pass the shared residual and agree on the piston's total normal
-impulse (reactions are not unique in a hyperstatic packing: never compared raw).
-Siconos: fc2d_lexicolemke (a pivoting method: exact up to round-off on these sizes) on
-both; its Gauss-Seidel, fc2d_nsgs_dense, does not converge on 2600 in 200 000 sweeps either.
-The W-form certificate finds no ray: the normal problem of both steps is feasible."""
+steps that Gauss-Seidel leaves unconverged in the stepper at the default tolerance 1e-5
+(steps 3 and 13 under the press, its first loading: Newton needs 79 and 179 iterations,
+55 and 57 contacts; 3 000 sweeps do not reach 1e-5 there): both answers pass the shared
+residual and agree on the piston's total normal impulse (reactions are not unique in a
+hyperstatic packing: never compared raw). Siconos: fc2d_lexicolemke (a pivoting method:
+exact up to round-off on these sizes). The W-form certificate finds no ray: the normal
+problem of both steps is feasible."""
 import json
 import subprocess
 
@@ -18,14 +19,14 @@ from comparison.paths import DEM2D
 from conftest import REPO
 
 TOL = 1e-6
-STEPS = (2600, 2920)
+STEPS = (3, 13)
 
 
 @pytest.fixture(scope="module")
 def dumps(tmp_path_factory):
     d = tmp_path_factory.mktemp("newton_dumps")
     run = subprocess.run([str(DEM2D), "run", str(REPO / "scenes/oedometer32.toml"),
-                          "--out", str(d / "run"), "--set", "duration=0.0293",
+                          "--out", str(d / "run"), "--set", "duration=0.00014",
                           "--set", "snapshot_times=[]",
                           "--dump-problem", ",".join(map(str, STEPS)), str(d)],
                          capture_output=True, text=True)
@@ -69,9 +70,6 @@ def test_newton_and_siconos_agree_on_a_stalled_oedometer_step(dumps, step, tmp_p
     assert fc2d.dem2d_residual(prob, r_ours) <= TOL     # no penetrating self-stress either
     p_ours = r_ours[0::2][piston].sum()
 
-    if step == STEPS[0]:
-        with pytest.raises(AssertionError):   # Gauss-Seidel circles on this step, Siconos's too
-            siconos(prob, "nsgs", TOL * 1e-2)
     for solver in ("lemke",):
         r_sic = siconos(prob, solver, TOL * 1e-2)
         assert fc2d.residual(prob, r_sic) < 10 * TOL, solver

@@ -98,10 +98,14 @@ def test_press_force_rises_as_the_series_stiffness_times_the_crosshead_travel(tm
     assert h.kinetic_energy.max() < 1e-3                 # no blow-up
 
 
-def test_a_free_press_piston_moves_with_the_crosshead(tmp_path):
+def test_a_free_press_piston_oscillates_about_the_crosshead(tmp_path):
+    # It starts at rest, the crosshead at -v: z = y - y_c = (v/w) sin(w t), w = sqrt(k/M)
+    # (its weight is carried by the press), sampled 20 times a period.
     r = run(tmp_path, "free", PRESS.format(duration=0.01, y0=0.05))
     h = r.history
-    assert np.abs(h.piston_y - (0.05 - 0.01 * h.time)).max() < 1e-12
+    z = np.abs(h.piston_y - (0.05 - 0.01 * h.time))
+    amp = 0.01 / math.sqrt(1e5 / 0.01)
+    assert z.max() <= amp * (1 + 1e-3) and z.max() >= 0.95 * amp, (z.max(), amp)
     assert (h.piston_force == 0).all()
 
 

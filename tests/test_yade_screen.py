@@ -156,7 +156,7 @@ def probe_run(tmp_path, mode, duration, every, *sets):
     result = tmp_path / f"{mode}.json"
     cmd = ["/usr/bin/python3", "-c", SCRIPT, str(STUDY), str(result), mode, str(every),
            f"duration={duration}", "snapshot_times=[]", touching_piston(),
-           # a stiffer press than the study's: breakages at 1 and 12.2 ms (a fragment too)
+           # a stiffer press than the study's: breakages at 1.0, 8.2 and 9.3 ms, a fragment at 9.4
            "piston.stiffness=3e6", "fragmentation.max_generation=3", *sets]
     p = subprocess.run(cmd, env=engine.env(), capture_output=True, text=True, timeout=1200,
                        cwd=REPO)
@@ -165,11 +165,13 @@ def probe_run(tmp_path, mode, duration, every, *sets):
 
 
 def test_window_means_and_screen_on_real_states(tmp_path):
-    r = probe_run(tmp_path, "check", 0.0125, PROBE_EVERY)
+    r = probe_run(tmp_path, "check", 0.0095, PROBE_EVERY)
     assert r["states"] >= 30 and r["tested"] >= 300, r
     assert r["breakages_seen"] >= 2 and len(r["dt_values"]) >= 3, r   # follow, set_step, K grew
     assert r["f_max"] >= 1.0                          # breaking states were probed
-    assert r["mean_err"] <= 1e-9, r                   # the window's means are the rule's
+    # the window keeps running sums over K = tau/dt entries (up to ~900 once fragments set
+    # dt): their round-off is ~K eps times the window's dynamic range
+    assert r["mean_err"] <= 1e-8, r                   # the window's means are the rule's
     assert r["missed"] == [], r["missed"][:10]
     assert r["not_tight"] == [], r["not_tight"][:10]
     # LwReader and the spin reader work with Debian's YADE 2023.02a, bit for bit

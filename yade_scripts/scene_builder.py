@@ -5,7 +5,7 @@ about z only) whose mass rho pi r^2 T and inertia m r^2/2 are set by hand (YADE 
 compute 3D sphere values). Walls are utils.wall planes: floor y = 0, left x = 0,
 right x = width, and the optional piston y = y0 (velocity: kinematic, state.vel set, not
 dynamic; pressure and press: a dynamic body of the given mass with only its y translation
-free, driven by drive.Drive; the press's piston starts at the crosshead's velocity -v).
+free, driven by drive.Drive; the press's piston starts at rest, the crosshead moving from t = 0).
 The walls have a material of their own (laws.Law.material(wall=True)): the grains' but
 for the friction, material.wall_friction.
 
@@ -138,9 +138,8 @@ def build(scene, law_params, hook_engine=None):
             p.state.mass = pmass
             p.state.inertia = Vector3(1.0, 1.0, 1.0)   # unused: rotations blocked
             p.state.blockedDOFs = "xzXYZ"
-            if control == "press":                      # moving with the crosshead
+            if control == "press":                      # at rest: the crosshead loads it
                 kp = scene["piston.stiffness"]
-                p.state.vel = Vector3(0.0, -scene["piston.velocity"], 0.0)
         walls["piston"] = O.bodies.append(p)
     wall_out = {yid: WALL_OUT[name] for name, yid in walls.items()}
     gx, gy = scene["gravity"]

@@ -12,7 +12,8 @@ import sys
 import time
 from pathlib import Path
 
-PARTS = ("targets", "truth", "work_precision", "stability", "jam", "scaling", "siconos")
+PARTS = ("targets", "truth", "work_precision", "stability", "jam", "kernel", "scaling",
+         "siconos")
 NEEDS_TRUTH = ("work_precision", "stability")
 
 
@@ -63,8 +64,8 @@ def rebuild_page(out, mode=None):
 
 
 def main(mode="full", only=None, out=None):
-    from . import (charts, jam, page, scaling, siconos_peer, stability, summary, targets,
-                   truth, work_precision)
+    from . import (charts, jam, kernel, page, scaling, siconos_peer, stability, summary,
+                   targets, truth, work_precision)
     from .config import BENCH, plan as make_plan
     from .context import Context
     from .machine import Recorder, loadavg
@@ -94,7 +95,7 @@ def main(mode="full", only=None, out=None):
     ctx.runner.log = ctx.log
     ctx.results = load_parts(out) if only else {}
     mods = {"targets": targets, "truth": truth, "work_precision": work_precision, "stability": stability,
-            "jam": jam, "scaling": scaling, "siconos": siconos_peer}
+            "jam": jam, "kernel": kernel, "scaling": scaling, "siconos": siconos_peer}
     t0 = time.perf_counter()
     for name in PARTS:
         if name not in todo:

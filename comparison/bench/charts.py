@@ -318,6 +318,35 @@ def jam(res, out):
     return _save(fig, out / "jam.png")
 
 
+# ------------------------------------------------------------------ kernel
+def kernel(res, out):
+    d = _df(res["rows"])
+    if "ns_per_contact_sweep" not in d:
+        return None
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5))
+    colours = {"sequential, 1 thread": "#888888", "coloured, 1 thread": REF,
+               "coloured, 2 threads": "#5aa0d8"}
+    for v, g in d.groupby("variant", sort=False):
+        g = g.dropna(subset=["ns_per_contact_sweep"]).sort_values("contacts")
+        axes[0].errorbar(g["contacts"], g["ns_per_contact_sweep"],
+                         yerr=[g["ns_per_contact_sweep"] - g["ns_min"],
+                               g["ns_max"] - g["ns_per_contact_sweep"]],
+                         fmt="o-", color=colours.get(v), label=v, capsize=3)
+    axes[0].axhline(10, color="#d1495b", ls=":", lw=1, label="target 10 ns")
+    axes[0].set_xscale("log")
+    axes[0].set_ylim(0, None)
+    _frame(axes[0], "contacts [-]", "ns per contact per sweep (median, min-max bars)",
+           f"Gauss-Seidel sweep cost, {res.get('sweeps', 50)} fixed sweeps, default solver")
+    g = d.dropna(subset=["bytes_per_grain"]).groupby("grains")["bytes_per_grain"].max()
+    axes[1].plot(g.index, g.values, "o-", color=REF)
+    axes[1].set_xscale("log")
+    axes[1].set_ylim(0, None)
+    _frame(axes[1], "grains [-]", "peak resident memory / grains [bytes]",
+           "memory per grain (process VmHWM)")
+    fig.tight_layout()
+    return _save(fig, out / "kernel.png")
+
+
 # ------------------------------------------------------------------ scaling
 def scaling(res, out):
     d = _df(res["rows"])
@@ -325,7 +354,8 @@ def scaling(res, out):
     fig, axes = plt.subplots(1, 3, figsize=(18, 5.2))
     ax = axes[0]
     series = (("kernel_s_per_step", "reference, 50 sweeps, 1 local iteration", REF, "o-"),
-              ("converged_s_per_step", "reference to convergence (tol 1e-4, cap 1000)", "#5aa0d8", "s-"),
+              ("converged_s_per_step", "reference to convergence, defaults", "#5aa0d8", "s-"),
+              ("paper_converged_s_per_step", "reference to convergence, plain sequential GS", "#888888", "^-"),
               ("yade_s_per_step", "YADE viscoelastic, E = 1e10, dt_safety 0.4", "#d1495b", "D-"))
     for col, lab, c, st in series:
         if col not in d:
@@ -436,6 +466,7 @@ def all_charts(results, out, log):
             ("work_precision", lambda: work_precision(results["work_precision"], out, results.get("truth"))),
             ("stability", lambda: stability(results["stability"], out)),
             ("jam", lambda: jam(results["jam"], out)),
+            ("kernel", lambda: kernel(results["kernel"], out)),
             ("scaling", lambda: scaling(results["scaling"], out)),
             ("siconos", lambda: siconos(results["siconos"], out)))
     for name, fn in jobs:

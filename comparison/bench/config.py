@@ -1,12 +1,11 @@
 """What `bench --mode quick|full` runs: every grid and window in one place.
 
-Windows (decided from the truth runs, see README "Benchmarks"): the reference's first
-breakage, refined, is at 0.566 ms in oedometer32_pressure (the first impact of the
-initial collapse; 8.73 ms at the default dt) and one step after the piston touches
-(0.43 ms) in oedometer32, so the work-precision runs stop at 1.3 ms and 1 ms: just past
-the truth's first breakage and past the breakages of the default settings of both
-engines that fall near it (YADE oedometer32: 0.73 ms; reference dt 1.25e-6..5e-6:
-1.16 ms). A run that has not broken by then is charged a lower bound.
+Windows (decided from the truth runs, see README "Benchmarks"): with the criterion on the
+windowed stress (`stress_window`) the reference's first breakage converges in dt, at
+3.06 ms in oedometer32_pressure (an impact after the packing gives way under the ramp)
+and 3.62 ms in oedometer32 (the press loading it), so the work-precision runs stop at
+4 ms and 4.5 ms: past the truth's first breakage and those of the default settings of
+both engines near it. A run that has not broken by then is charged a lower bound.
 """
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,8 +38,8 @@ class SceneWindow:
 
 
 SCENES = {
-    "pressure": SceneWindow("pressure", PRESSURE, 0.0013, "pressure"),
-    "velocity": SceneWindow("velocity", VELOCITY, 0.001, "velocity"),
+    "pressure": SceneWindow("pressure", PRESSURE, 0.004, "pressure"),
+    "velocity": SceneWindow("velocity", VELOCITY, 0.0045, "velocity"),
 }
 
 
@@ -73,6 +72,9 @@ class Plan:
     stab_dt_duration: float = 0.0095
     # jam
     jam_caps: tuple = ()
+    # kernel: lattice sizes (grains; about 3 contacts each) and repetitions
+    kernel_sizes: tuple = ()
+    kernel_repeats: int = 3
     # scaling
     scale_sizes: tuple = ()
     scale_yade_sizes: tuple = ()
@@ -104,6 +106,7 @@ def plan(mode):
             stab_caps=(10, 30, 100, 300, 1000, 3000, 10000),
             stab_dt=(1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3),
             jam_caps=(10, 30, 100, 300, 1000, 3000, 10000, 30000, 100000),
+            kernel_sizes=(300, 3000, 30000, 300000),
             scale_sizes=(100, 1000, 10000, 100000),
             scale_yade_sizes=(100, 1000, 10000, 100000),
             sic_tols=(1e-2, 1e-3, 1e-4, 1e-5, 1e-6),
@@ -118,7 +121,7 @@ def plan(mode):
             targets_repeats=1,
             truth_tols=(1e-5,),
             ref_dt=(1e-5, 2.5e-6, 6.25e-7),
-            ref_tol=(1e-4,),
+            ref_tol=(1e-5,),
             ref_gamma=(0.5,),
             yade_laws=("viscoelastic",),
             yade_young=(1e10, 1e12),
@@ -132,6 +135,8 @@ def plan(mode):
             stab_caps=(30, 100, 1000),
             stab_dt=(1e-5, 1e-4, 1e-3),
             jam_caps=(100, 1000, 10000),
+            kernel_sizes=(300, 3000, 30000),
+            kernel_repeats=3,
             scale_sizes=(100, 1000),
             scale_yade_sizes=(100, 1000),
             scale_repeats=3,

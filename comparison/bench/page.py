@@ -253,6 +253,29 @@ def write(path, results, summ, machine, figs):
             h.append(_img(f, "jam"))
         h.append(f"<p class='note'>Data: {_csv('jam')}, {_csv('jam_scan')}, {_csv('jam_exact')}.</p>")
 
+    kn = results.get("kernel")
+    if kn:
+        h.append("<h2>The kernel</h2>")
+        h.append("<p>Triangular lattices of equal discs at rest under a 0.1 MPa piston "
+                 "(every contact closed), <code>dem2d bench-step --sweeps 50</code> with the "
+                 "default solver settings; ns per contact per sweep = solve time / (contacts "
+                 "× sweeps), median of the repetitions (taken in rounds); memory = the "
+                 "process's peak RSS per grain.</p>")
+        rows = [[_v(r["grains"], "{:.0f}"), _v(r.get("contacts"), "{:.0f}"),
+                 html.escape(r["variant"]), _v(r.get("ns_per_contact_sweep"), "{:.3g}", " ns"),
+                 _v(r.get("ns_min"), "{:.3g}"), _v(r.get("ns_max"), "{:.3g}"),
+                 _v(r.get("bytes_per_grain"), "{:.0f}", " B"), html.escape(r.get("error", ""))]
+                for r in kn["rows"]]
+        h.append(_table(["grains", "contacts", "variant", "ns/contact/sweep", "min", "max",
+                         "bytes/grain", "error"], rows, left=(2,)))
+        if kn.get("thread_speedup"):
+            h.append("<p>2 threads over 1 (coloured): " + ", ".join(
+                f"{k} grains {v:.2f}×" for k, v in sorted(kn["thread_speedup"].items(),
+                                                          key=lambda kv: int(kv[0]))) + ".</p>")
+        for f in _figs(figs, "kernel"):
+            h.append(_img(f, "kernel"))
+        h.append(f"<p class='note'>Data: {_csv('kernel')}.</p>")
+
     sc = results.get("scaling")
     if sc:
         h.append("<h2>Scaling</h2>")

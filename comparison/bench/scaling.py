@@ -5,7 +5,9 @@ Reference: `dem2d bench-step` (fragmentation off, after a warm-up): seconds per 
 a fixed 50 plain Gauss-Seidel sweeps with one bipotential step per contact (the kernel,
 `--sweeps 50 --set engine.reference.local_iterations=1 --set
 engine.reference.anderson_memory=0`: ns per contact per sweep), and to convergence with
-the scene defaults (tolerance 1e-4, cap 1000, 3 local iterations, Anderson memory 3);
+the scene defaults (tolerance 1e-5, cap 3000, 3 local iterations, Anderson memory 3,
+frozen shift, Newton) and with the paper's plain sequential Gauss-Seidel (Anderson and
+Newton off): the exponent of the converged step per variant;
 peak RSS (VmHWM of the process, timing.run_process). YADE: `comparison run --engine yade` for a fixed number of steps of the
 default law (viscoelastic, E = 1e10, dt_safety 0.4); seconds per step = the loop's wall
 time / steps (run.json, without start-up and scene building), peak RSS of the process.
@@ -54,6 +56,11 @@ def reference(ctx, n, scene):
     kern = [_bench_step(scene, s, w, sweeps=50, sets=plain) for _ in range(reps)]
     s, w = CONV_STEPS[n]
     conv = [_bench_step(scene, s, w) for _ in range(reps)]
+    # the converged step per variant: the defaults (Gauss-Seidel with Anderson, frozen
+    # shift on a plateau, Newton) and the paper's plain Gauss-Seidel (sequential order)
+    paper = ["engine.reference.anderson_memory=0", "engine.reference.newton_iterations=0",
+             "engine.reference.solve_order=sequential"]
+    conv_plain = [_bench_step(scene, s, w, sets=paper) for _ in range(reps)]
     out.update({
         "kernel_s_per_step": _median(kern, "seconds_per_step"),
         "kernel_ns_per_contact_sweep": _median(kern, "gs_ns_per_contact_iteration"),
@@ -63,7 +70,10 @@ def reference(ctx, n, scene):
         "converged_ns_per_contact_sweep": _median(conv, "gs_ns_per_contact_iteration"),
         "converged_sweeps_per_step": _median(conv, "mean_iterations"),
         "converged_not_converged_steps": _median(conv, "not_converged_steps"),
-        "peak_rss_mb": max(d["process_rss_kb"] for d in kern + conv) / 1024,
+        "paper_converged_s_per_step": _median(conv_plain, "seconds_per_step"),
+        "paper_converged_sweeps_per_step": _median(conv_plain, "mean_iterations"),
+        "paper_not_converged_steps": _median(conv_plain, "not_converged_steps"),
+        "peak_rss_mb": max(d["process_rss_kb"] for d in kern + conv + conv_plain) / 1024,
         "bench_step_reported_rss_mb": max(d["peak_rss_kb"] for d in kern + conv) / 1024,
         "runs": reps,
         "kernel_s_per_step_all": [d["seconds_per_step"] for d in kern],
@@ -127,7 +137,8 @@ def run(ctx):
         rows.append(row)
         ctx.csv([{k: v for k, v in r.items() if not k.endswith("_all")} for r in rows], "scaling")
     fits = {}
-    for col in ("kernel_s_per_step", "converged_s_per_step", "yade_s_per_step"):
+    for col in ("kernel_s_per_step", "converged_s_per_step", "paper_converged_s_per_step",
+                "yade_s_per_step"):
         for name, lo in (("p>=1e3", 1000), ("all", 0)):
             pts = [(r["grains"], r.get(col)) for r in rows if r["grains"] >= lo
                    and r.get(col) is not None]

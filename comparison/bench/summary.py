@@ -50,6 +50,11 @@ def build(results, machine, mode):
     j = results.get("jam")
     if j:
         s["jam"] = j["summary"]
+    kn = results.get("kernel")
+    if kn:
+        s["kernel"] = {"thread_speedup": kn.get("thread_speedup"),
+                       "rows": [_pick(r, ("grains", "contacts", "variant", "ns_per_contact_sweep",
+                                          "bytes_per_grain")) for r in kn["rows"]]}
     sc = results.get("scaling")
     if sc:
         s["scaling"] = {"fits": sc["fits"],

@@ -13,7 +13,7 @@ from ..errors import SceneError
 from ..paths import REPO
 from ..runio import RunFormatError, read_run
 from ..scene import load_scene
-from . import bench_section, ensemble_section, figures
+from . import bench_section, convergence_section, ensemble_section, figures
 from .diagnose import findings
 from .html import esc, fmt, img, page, table
 
@@ -335,6 +335,7 @@ def build(scene, results, out, ver_dir=verify.OUT):
                       "Red ticks: rows not converged.</p>")
     body.append("<h2>Verification</h2>" + verification_section(ver))
     name = scene.name if scene is not None else Path(results).name
+    body.append("<h2>Convergence</h2>" + convergence_section.section(name))
     body.append("<h2>Speed against accuracy</h2>" + bench_section.section(name, Path(out)))
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     sub = (f"Scene <code>{esc(scene.path if scene is not None else '?')}</code> · "

@@ -27,7 +27,7 @@ int usage() {
       "       dem2d check SCENE.toml [--set key.path=value ...]\n"
       "       dem2d pack --n N --radius R [--radius-max R2] --width W --seed S --out GRAINS.csv\n"
       "                  [--density --friction --thickness --gravity --fraction --dt --tolerance\n"
-      "                   --max-iterations --rest-speed --rest-steps --max-time --scene-out S.toml --quiet]\n"
+      "                   --max-iterations --rest-speed --rest-steps --max-time --seat-pressure P\n                   --scene-out S.toml --quiet]\n"
       "       dem2d tile GRAINS.csv --copies K --width W --out OUT.csv [--scene-out S.toml]\n"
       "       dem2d bench-step SCENE.toml [--set ...] [--steps N] [--warmup M] [--sweeps K]\n"
       "       dem2d local-solve PROBLEM.dat [--tolerance T] [--max-iterations N] [--gamma G]\n"

@@ -170,28 +170,57 @@ PackResult make_packing(const PackOptions& o) {
   p.step.tolerance = o.tolerance;
   p.step.max_iterations = o.max_iterations;
   p.step.local_iterations = 1;
-  Simulation sim(std::move(w), p);
-  long still = 0;
-  const long max_steps = static_cast<long>(std::ceil(o.max_time / o.dt));
-  StepRecord rec;
-  while (sim.steps() < max_steps) {
-    if (!sim.advance(rec)) throw std::runtime_error("the settling run became unstable");
-    if (!rec.info.solve.converged) ++res.not_converged;
-    double vmax = 0;
-    for (std::size_t i = 0; i < sim.world().n(); ++i)
-      vmax = std::max(vmax, std::hypot(sim.world().body[i].vx, sim.world().body[i].vy));
-    still = vmax < o.rest_speed ? still + 1 : 0;
-    if (!o.quiet && sim.steps() % 1000 == 0)
-      std::cerr << "pack: t = " << sim.time() << " s, max speed " << vmax << " m/s\n";
-    if (still >= o.rest_steps) {
-      res.at_rest = true;
-      break;
+  // Settle until every grain is slower than rest_speed for rest_steps steps.
+  auto settle = [&](World world, long& steps, double& time, long& not_conv, bool& at_rest,
+                    const char* stage) {
+    Simulation sim(std::move(world), p);
+    long still = 0;
+    const long max_steps = static_cast<long>(std::ceil(o.max_time / o.dt));
+    StepRecord rec;
+    while (sim.steps() < max_steps) {
+      if (!sim.advance(rec)) throw std::runtime_error(std::string("the ") + stage + " run became unstable");
+      if (!rec.info.solve.converged) ++not_conv;
+      double vmax = 0;
+      for (std::size_t i = 0; i < sim.world().n(); ++i)
+        vmax = std::max(vmax, std::hypot(sim.world().body[i].vx, sim.world().body[i].vy));
+      still = vmax < o.rest_speed ? still + 1 : 0;
+      if (!o.quiet && sim.steps() % 1000 == 0)
+        std::cerr << "pack (" << stage << "): t = " << sim.time() << " s, max speed " << vmax << " m/s\n";
+      if (still >= o.rest_steps) {
+        at_rest = true;
+        break;
+      }
     }
+    steps = sim.steps();
+    time = sim.time();
+    x = sim.world().x;
+    y = sim.world().y;
+  };
+  settle(std::move(w), res.steps, res.settle_time, res.not_converged, res.at_rest, "settling");
+  if (o.seat_pressure > 0) {
+    // Seat it as a test rig does before loading: a pressure piston on the top grain at
+    // seat_pressure until at rest, then lifted off (rigid grains keep no elastic energy).
+    World s;
+    s.width = o.width;
+    s.thickness = o.thickness;
+    s.gx = 0;
+    s.gy = -o.gravity;
+    s.mu = s.wall_mu = o.friction;
+    double top = 0;
+    for (long k = 0; k < o.n; ++k) {
+      s.add_grain(k, -1, 0, x[k], y[k], r[k], o.density, 0, 0, 0);
+      top = std::max(top, y[k] + r[k]);
+    }
+    s.has_piston = true;
+    s.pressure_piston = true;
+    s.piston_y = top;
+    s.piston_mass = 0.01;
+    s.pressure0 = o.seat_pressure;
+    s.finish_bodies();
+    res.seated = true;
+    settle(std::move(s), res.seat_steps, res.seat_time, res.not_converged, res.seat_at_rest, "seating");
+    res.at_rest = res.at_rest && res.seat_at_rest;
   }
-  res.steps = sim.steps();
-  res.settle_time = sim.time();
-  x = sim.world().x;
-  y = sim.world().y;
   remove_overlaps(x, y, r, o.width, res);
   // Sort bottom to top in bands of one diameter, left to right in a band: ids then run
   // through the packing in space, which keeps the solver's memory accesses local.
@@ -235,6 +264,10 @@ void write_packing(const PackOptions& o, const PackResult& res, const std::strin
   std::fprintf(f, "# 3. overlaps removed by projection (pairs pushed apart along their normals until none exceeds 1e-12 of the radii sum): worst overlap %s of the radii sum before, %s after; largest move %s m\n",
                fmt_g(res.overlap_before, 3).c_str(), fmt_g(res.overlap_after, 3).c_str(),
                fmt_g(res.max_shift, 3).c_str());
+  if (res.seated)
+    std::fprintf(f, "# 2b. seated under a pressure piston of %s Pa (mass 0.01 kg) on the top grain: %s after %s s (%ld steps), then the piston lifted off\n",
+                 py_repr(o.seat_pressure).c_str(), res.seat_at_rest ? "at rest" : "NOT at rest",
+                 fmt_g(res.seat_time, 6).c_str(), res.seat_steps);
   if (res.radius_scale != 1)
     std::fprintf(f, "# 4. the projection left overlaps: all radii scaled by %s\n",
                  py_repr(res.radius_scale).c_str());
@@ -353,6 +386,7 @@ int pack_command(const std::vector<std::string>& a) {
       else if (x == "--tolerance") o.tolerance = std::stod(val());
       else if (x == "--max-iterations") o.max_iterations = std::stoi(val());
       else if (x == "--rest-speed") o.rest_speed = std::stod(val());
+      else if (x == "--seat-pressure") o.seat_pressure = std::stod(val());
       else if (x == "--rest-steps") o.rest_steps = std::stol(val());
       else if (x == "--max-time") o.max_time = std::stod(val());
       else if (x == "--out") o.out = val();

@@ -21,7 +21,8 @@ struct PackOptions {
   int max_iterations = 1000;
   double rest_speed = 1e-4;   // m/s: at rest when every grain is slower ...
   long rest_steps = 100;      // ... for this many consecutive steps
-  double max_time = 20;       // s of simulated settling at most
+  double max_time = 20;       // s of simulated settling at most (per stage)
+  double seat_pressure = 0;   // Pa: > 0 seats the settled packing under a pressure piston
   std::string out, scene_out;
   bool quiet = false;
 };
@@ -31,6 +32,9 @@ struct PackResult {
   double settle_time = 0, height = 0, loose_height = 0;
   long steps = 0, not_converged = 0;
   bool at_rest = false;
+  bool seated = false, seat_at_rest = false;
+  long seat_steps = 0;
+  double seat_time = 0;
   double overlap_before = 0, overlap_after = 0, max_shift = 0, wall_seconds = 0;
   double radius_scale = 1;  // < 1 when the projection left overlaps and radii were shrunk
 };

@@ -74,7 +74,8 @@ World world_from_scene(const Scene& s) {
   for (std::size_t k = 0; k < s.radius.size(); ++k)
     w.add_grain(static_cast<std::int64_t>(k), -1, 0, s.x[k], s.y[k], s.radius[k], rho, 0, 0, 0);
   w.finish_bodies();
-  if (w.press) w.wall(kPiston).vy = -w.piston_speed;  // moving with the crosshead
+  // The press closes on the sample: its piston starts at rest on the top grain, the
+  // crosshead moves from t = 0 and the spring loads it as k v t (no impact).
   return w;
 }
 

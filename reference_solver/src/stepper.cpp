@@ -4,9 +4,16 @@
 //     shift max(g~, 0) / h, g~ = g + h(1-theta) u_n^n, that lets a predicted gap close.
 //  2. free velocities v_free = v^n + h M^-1 f(t + theta h) (gravity, piston pressure).
 //  3. q = local velocities at v_free; the warm-start impulses are applied to the bodies.
-//  4. Gauss-Seidel sweeps with the bipotential corrector, every second one followed by an
-//     Anderson extrapolation (anderson.hpp), until the relative impulse change and the
-//     normalised residual are below the tolerance, or a stall or the cap (not converged).
+//  4. the contact solve, in stages, each from the last one's impulses:
+//     a. Gauss-Seidel sweeps with the bipotential corrector (gauss_seidel.cpp), every
+//        second one followed by an Anderson extrapolation (anderson.hpp), until the
+//        relative impulse change and the normalised residual are below the tolerance;
+//        on a plateau the friction shift mu|u_t| is frozen and updated every 40 sweeps;
+//     b. what is left unconverged (cap or stall): semismooth Newton on the natural map,
+//        warm then cold (newton.cpp);
+//     c. still unconverged under an imposed piston velocity: the LP certificate that the
+//        normal problem has no solution (certificate.cpp) -> status infeasible.
+//     An unconverged step is flagged; the caller does not fragment on it.
 //  5. positions q^{n+1} = q^n + h((1 - theta) v^n + theta v^{n+1}), piston included.
 //  6. penetration: the overlap of every table pair at q^{n+1}.
 // The caller then computes grain stresses (stress.cpp), checks Coulomb-Mohr and
@@ -196,8 +203,9 @@ StepInfo Stepper::step(double t, bool timing) {
   info.gs_converged = info.solve.converged;
   // 4b. What Gauss-Seidel leaves unconverged, semismooth Newton finishes (newton.hpp),
   // from its iterate; and under an imposed velocity, an LP proves when there is nothing
-  // to converge to (certificate.hpp).
-  if (info.solve.finite && !info.solve.converged && p_.newton_iterations > 0) {
+  // to converge to (certificate.hpp). Fixed sweeps (bench-step --sweeps) time the
+  // sweeps alone: neither stage runs.
+  if (info.solve.finite && !info.solve.converged && p_.newton_iterations > 0 && !p_.fixed_sweeps) {
     const double tn0 = now();
     NewtonOptions no = newton_options(o);
     no.max_iterations = p_.newton_iterations;
@@ -222,7 +230,7 @@ StepInfo Stepper::step(double t, bool timing) {
       info.solve.residual = info.newton.residual;
     }
   }
-  if (info.solve.finite && !info.solve.converged && kinematic) {
+  if (info.solve.finite && !info.solve.converged && kinematic && !p_.fixed_sweeps) {
     info.certificate = normal_infeasibility(cs, metric_.free.data(), nb);
     info.certificate_ran = true;
   }

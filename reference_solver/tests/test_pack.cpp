@@ -46,3 +46,25 @@ TEST(Pack, ReproducibleAtRestAndValid) {
   double over;
   EXPECT_FALSE(first_overlap(g.x, g.y, g.radius, 1e-12, i, j, over));
 }
+
+TEST(Pack, SeatingCompactsThePacking) {
+  // --seat-pressure: the settled packing under a pressure piston until at rest, then
+  // lifted off. The seated pile stands no higher than the one settled by gravity alone,
+  // and it is as valid (no overlap).
+  std::string d = temp_dir();
+  const std::string loose = pack(d, "loose.csv", 3), seated = d + "/seated.csv";
+  EXPECT_EQ(pack_command({"--n", "12", "--radius", "0.005", "--width", "0.03", "--seed", "3",
+                          "--seat-pressure", "5e4", "--out", seated, "--quiet"}), 0);
+  EXPECT_NE(slurp(seated).find("# 2b. seated under a pressure piston of 50000.0 Pa"),
+            std::string::npos);
+  auto top = [](const GrainsCsv& g) {
+    double t = 0;
+    for (size_t i = 0; i < g.x.size(); ++i) t = std::max(t, g.y[i] + g.radius[i]);
+    return t;
+  };
+  const GrainsCsv a = read_grains_csv(loose), b = read_grains_csv(seated);
+  EXPECT_LE(top(b), top(a) + 1e-9);
+  size_t i, j;
+  double over;
+  EXPECT_FALSE(first_overlap(b.x, b.y, b.radius, 1e-12, i, j, over));
+}

@@ -1,5 +1,6 @@
 // The press drive: a crosshead at speed v pulls a spring k on a piston of mass M
-// (stepper.cpp, implicit theta-scheme). On a free piston it moves at v; on a rigid disc
+// (stepper.cpp, implicit theta-scheme). A free piston, starting at rest, oscillates about
+// the crosshead with amplitude v/w; on a rigid disc
 // standing on the floor the piston stops and the force grows as k v t.
 #include <gtest/gtest.h>
 
@@ -34,15 +35,24 @@ radius = [0.005]
 )";
 }  // namespace
 
-TEST(Press, FreePistonMovesWithTheCrosshead) {
+TEST(Press, FreePistonOscillatesAboutTheCrosshead) {
+  // The piston starts at rest and the crosshead at -v: z = y - y_c obeys z'' = -w^2 z,
+  // z(0) = 0, z'(0) = v, so z = (v/w) sin(w t), w = sqrt(k/M); the theta = 1/2 scheme
+  // keeps the amplitude (it conserves the oscillator's energy).
   Scene sc = scene_from_text(kPress, {"piston.gap=0.01"});
   Simulation sim(world_from_scene(sc), parameters_from_scene(sc));
   StepRecord rec;
-  for (int k = 0; k < 1000; ++k) ASSERT_TRUE(sim.advance(rec));  // 10 ms, 5 mm < gap
-  const World& w = sim.world();
-  EXPECT_NEAR(w.wall(kPiston).vy, -0.5, 1e-12);
-  EXPECT_NEAR(w.piston_y, w.crosshead_y(sim.time()), 1e-12);
-  EXPECT_EQ(rec.piston_force, 0.0);
+  const double v = 0.5, w0 = std::sqrt(1.0e6 / 0.01), amp = v / w0;
+  EXPECT_EQ(sim.world().wall(kPiston).vy, 0.0);
+  double zmax = 0;
+  for (int k = 0; k < 1000; ++k) {  // 10 ms, 5 mm < gap
+    ASSERT_TRUE(sim.advance(rec));
+    const World& w = sim.world();
+    zmax = std::max(zmax, std::abs(w.piston_y - w.crosshead_y(sim.time())));
+    EXPECT_EQ(rec.piston_force, 0.0);
+  }
+  EXPECT_LE(zmax, amp * (1 + 1e-6));
+  EXPECT_GE(zmax, amp * 0.99);
 }
 
 TEST(Press, RigidDiscLoadsTheSpring) {
@@ -53,10 +63,9 @@ TEST(Press, RigidDiscLoadsTheSpring) {
   StepRecord rec;
   const double k = 1e6, v = 0.5, h = 1e-5;
   ASSERT_TRUE(sim.advance(rec));
-  // The piston stops on the disc in the first step (restitution 0); the (1 - theta) part
-  // of its approach speed moves it h v / 2 on, then it stays.
+  // The piston starts at rest on the disc: it never moves.
   const double y_stop = sim.world().piston_y;
-  EXPECT_NEAR(y_stop, 0.01 - h * v / 2, 1e-12);
+  EXPECT_NEAR(y_stop, 0.01, 1e-12);
   for (int s = 2; s <= 500; ++s) {
     ASSERT_TRUE(sim.advance(rec));
     EXPECT_TRUE(rec.info.solve.converged) << s;
