@@ -6,12 +6,15 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sys/utsname.h>
 #include <thread>
 
 #include "fc2d.hpp"
+#include "interrupt.hpp"
 #include "output.hpp"
 #include "pyfmt.hpp"
+#include "schema.hpp"
 #include "scene.hpp"
 #include "simulation.hpp"
 #include "version.hpp"
@@ -68,7 +71,16 @@ int run_command(const RunOptions& o) {
   const double dt = p.step.dt;
   const double duration = sc.num("duration");
   const double interval = sc.num("output_interval");
-  const long nsteps = std::max(1L, static_cast<long>(std::ceil(duration / dt - 0.5)));
+  // A step count the loop can reach: duration/dt is bounded (schema [rules] max_steps)
+  // before it is converted, so an absurd duration or dt is bad input, not a run of one step.
+  const double steps_wanted = std::ceil(duration / dt - 0.5);
+  if (!(steps_wanted <= schema().max_steps)) {
+    std::cerr << sc.path << ": [engine.reference] dt: expected at most "
+              << py_repr(schema().max_steps) << " steps (duration/dt), got "
+              << py_repr(steps_wanted) << "\n";
+    return 2;
+  }
+  const long nsteps = std::max(1L, static_cast<long>(steps_wanted));
   // History rows k = 0..floor(duration/interval) (1e-9 guards 0.04/1e-4 = 399.999...).
   const long nrows = static_cast<long>(std::floor(duration / interval + 1e-9)) + 1;
   std::vector<double> snaps;
@@ -104,7 +116,18 @@ int run_command(const RunOptions& o) {
 
   std::vector<std::string> extra = {"iterations", "residual", "change", "converged", "penetration",
                                     "newton"};
-  RunWriter out(o.out, extra);
+  catch_interrupts();
+  std::optional<RunWriter> writer;
+  try {
+    writer.emplace(o.out, extra, meta);
+  } catch (const OutRefused& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "dem2d: " << e.what() << "\n";
+    return 1;
+  }
+  RunWriter& out = *writer;
   if (!o.dump_steps.empty()) std::filesystem::create_directories(o.dump_dir);
   Json warnings = Json::array();
   for (auto& w : sc.warnings) warnings.push(w);
@@ -123,8 +146,15 @@ int run_command(const RunOptions& o) {
   double max_pen = 0, worst_tunnel = 0, first_nc = -1, first_break = -1;
   std::string status = "ok", message;
   long steps_done = 0;
+  int signal_seen = 0;
   try {
     for (long s = 1; s <= nsteps; ++s) {
+      if ((signal_seen = interrupt_signal())) {
+        message = std::string("interrupted by ") + signal_name(signal_seen) + " after step " +
+                  std::to_string(steps_done) + " of " + std::to_string(nsteps) + " (t = " +
+                  py_repr(sim.time()) + " s)";
+        break;
+      }
       StepRecord rec;
       if (std::find(o.dump_steps.begin(), o.dump_steps.end(), s) != o.dump_steps.end())
         sim.stepper().set_dump(o.dump_dir + "/step" + std::to_string(s) + ".fc2d.dat");
@@ -198,6 +228,8 @@ int run_command(const RunOptions& o) {
         for (auto& r : sim.contact_rows())
           c.row({static_cast<long long>(r.i), static_cast<long long>(r.j), r.x, r.y, r.nx, r.ny,
                  r.fn, r.ft});
+        g.close();
+        c.close();
         Json sj = Json::object();
         sj["requested"] = snaps[next_snap];
         sj["time"] = t;
@@ -280,12 +312,21 @@ int run_command(const RunOptions& o) {
     tm["newton_seconds"] = newton_seconds;  // (before the nested object: tests mask timing)
     tm["solve_seconds_by_ending"] = bys;
     meta["timing"] = tm;
+    if (signal_seen || (signal_seen = interrupt_signal())) {
+      if (message.empty() || status != "ok")
+        message = std::string("interrupted by ") + signal_name(signal_seen) + " at the end; " + message;
+      out.fail(meta, "interrupted", message);
+      std::cerr << o.out << ": " << message << "; left in " << out.partial() << "\n";
+      return 128 + signal_seen;
+    }
     out.finish(meta);
   } catch (const std::exception& e) {
     meta["warnings"] = warnings;
     meta["snapshots"] = snapshots;
-    out.fail(meta, std::string("exception: ") + e.what());
-    std::cerr << "dem2d: " << e.what() << "\n";
+    const bool io = dynamic_cast<const IoError*>(&e) != nullptr;
+    out.fail(meta, "failed", std::string(io ? "write failed: " : "exception: ") + e.what());
+    std::cerr << "dem2d: " << (io ? "write failed: " : "") << e.what() << "; left in "
+              << out.partial() << "\n";
     return 1;
   }
   return status == "ok" ? 0 : 3;
