@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -60,6 +61,13 @@ std::vector<std::string> csv_cells(const std::string& line) {
 
 GrainsCsv read_grains_csv(const std::string& path) {
   std::string text = read_file(path);
+  if (size_t bad = utf8_error(text); bad != std::string::npos) {
+    char b[8];
+    std::snprintf(b, sizeof b, "0x%02x", static_cast<unsigned char>(text[bad]));
+    throw SceneError(path, std::nullopt,
+                     "line " + std::to_string(std::count(text.begin(), text.begin() + bad, '\n') + 1) +
+                         ": not UTF-8 text (byte " + b + ")");
+  }
   GrainsCsv out;
   std::vector<std::string> header;
   const char* cols[] = {"x", "y", "radius"};
@@ -130,10 +138,19 @@ bool first_overlap(const std::vector<double>& x, const std::vector<double>& y,
   double rmax = *std::max_element(r.begin(), r.end());
   double x0 = *std::min_element(x.begin(), x.end()), y0 = *std::min_element(y.begin(), y.end());
   double x1 = *std::max_element(x.begin(), x.end()), y1 = *std::max_element(y.begin(), y.end());
-  double cs = 2.0 * rmax;
-  long nx = std::max(1L, std::min(4096L, static_cast<long>((x1 - x0) / cs) + 1));
-  long ny = std::max(1L, std::min(1L << 20, static_cast<long>((y1 - y0) / cs) + 1));
-  cs = std::max(cs, std::max((x1 - x0) / nx, (y1 - y0) / ny) * (1 + 1e-12));
+  // Cells of at least 2 rmax and at most about 2n + 1 of them, however far apart the
+  // grains are (a fixed cap per axis let two distant grains ask for 4e9 cells).
+  double cs = std::max(2.0 * rmax, std::sqrt((x1 - x0 + 2.0 * rmax) * (y1 - y0 + 2.0 * rmax) /
+                                             (2.0 * static_cast<double>(n) + 1.0)));
+  auto cells_along = [&](double extent) {
+    const double v = extent / cs;
+    return v < 4.0 * static_cast<double>(n) + 4.0 ? static_cast<long>(v) + 1 : -1L;
+  };
+  long nx = cells_along(x1 - x0), ny = cells_along(y1 - y0);
+  if (nx < 0 || ny < 0 || !std::isfinite(cs)) {  // extents beyond double range: one cell
+    nx = ny = 1;
+    cs = HUGE_VAL;
+  }
   std::vector<long> cell(n), start(nx * ny + 1, 0), order(n);
   for (size_t k = 0; k < n; ++k) {
     long cx = std::min(nx - 1, static_cast<long>((x[k] - x0) / cs));

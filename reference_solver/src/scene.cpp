@@ -223,6 +223,32 @@ std::optional<Value> resolve(const Schema& s, const Value& raw, const std::strin
   return key.default_value;
 }
 
+// The scene's name is one safe file-name component; the history has a bounded size
+// (comparison/scene.py _check_limits, same messages).
+template <class Values>
+void check_limits(const Values& values, const Schema& s, const Ctx& c) {
+  auto n = values.find("name");
+  if (n != values.end() && n->second.kind == Value::Kind::String) {
+    const std::string& name = n->second.s;
+    bool ok = !name.empty() && name[0] != '.' &&
+              static_cast<long long>(name.size()) <= s.name_max_length &&
+              name.find_first_not_of(s.name_characters) == std::string::npos;
+    if (!ok)
+      c.fail("name", "expected at most " + std::to_string(s.name_max_length) +
+                         " letters, digits, \".\", \"_\" or \"-\", not starting with \".\", got " +
+                         show(n->second));
+  }
+  auto d = values.find("duration"), iv = values.find("output_interval");
+  if (d != values.end() && iv != values.end()) {
+    const double q = d->second.as_double() / iv->second.as_double();
+    const double rows = q < 1e300 ? std::floor(q + 1e-9) + 1.0 : HUGE_VAL;
+    if (rows > static_cast<double>(s.max_history_rows))
+      c.fail("output_interval", "expected at most " + std::to_string(s.max_history_rows) +
+                                    " history rows (floor(duration/output_interval) + 1), got " +
+                                    show(Value::number(rows)));
+  }
+}
+
 }  // namespace
 
 std::pair<std::string, Value> parse_override(const std::string& item) {
@@ -323,6 +349,7 @@ void validate_raw(const Value& raw, const std::string& file, const Origins& orig
     }
   }
 
+  check_limits(values, s, c);
   for (auto& key : s.keys) {
     auto it = values.find(key.path);
     if (it == values.end()) continue;
@@ -362,7 +389,7 @@ static bool is_file(const std::string& p) {
 }
 
 // Position of the first byte that is not valid UTF-8 (as Python's decoder sees it), or npos.
-static size_t utf8_error(const std::string& s) {
+size_t utf8_error(const std::string& s) {
   size_t k = 0;
   while (k < s.size()) {
     unsigned char c = s[k];
@@ -376,6 +403,27 @@ static size_t utf8_error(const std::string& s) {
   return std::string::npos;
 }
 
+// grains.file: a .csv, relative to the scene without ".." segments, or absolute
+// (comparison/scene.py _grains_path).
+static std::string grains_path(const std::string& scene, const std::string& text,
+                               const std::string& file, const std::optional<std::string>& origin) {
+  auto fail = [&](const std::string& m) { throw SceneError(file, std::string("grains.file"), m, origin); };
+  if (text.size() < 4 || text.compare(text.size() - 4, 4, ".csv") != 0)
+    fail("expected a path ending in .csv, got " + show(Value::string(text)));
+  if (text[0] != '/') {
+    size_t k = 0;
+    while (k <= text.size()) {
+      size_t e = text.find('/', k);
+      if (e == std::string::npos) e = text.size();
+      if (text.compare(k, e - k, "..") == 0 && e - k == 2)
+        fail("expected a path inside the scene's folder (no \"..\") or an absolute one, got " +
+             show(Value::string(text)));
+      k = e + 1;
+    }
+  }
+  return path_join(path_parent(scene), text);
+}
+
 Scene load_scene(const std::string& path_arg, const std::vector<std::string>& sets) {
   Scene sc;
   sc.path = path_str(path_arg);
@@ -385,6 +433,8 @@ Scene load_scene(const std::string& path_arg, const std::vector<std::string>& se
     struct stat st;
     if (::stat(path_arg.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
       throw SceneError(file, std::nullopt, "cannot read scene file (Is a directory)");
+    if (::stat(path_arg.c_str(), &st) == 0 && !S_ISREG(st.st_mode))  // a FIFO, /dev/zero
+      throw SceneError(file, std::nullopt, "cannot read scene file (not a regular file)");
     std::ifstream f(path_arg, std::ios::binary);
     if (!f) throw SceneError(file, std::nullopt, std::string("cannot read scene file (") +
                                                      std::strerror(errno) + ")");
@@ -430,8 +480,9 @@ Scene load_scene(const std::string& path_arg, const std::vector<std::string>& se
   GrainsCsv g;
   bool inline_grains = true;
   if (sc.has("grains.file")) {
-    std::string gf = path_join(path_parent(path_arg), sc.str("grains.file"));
     auto o = origins.find("grains.file");
+    const std::string gf = grains_path(path_arg, sc.str("grains.file"), file,
+        o == origins.end() ? std::optional<std::string>() : o->second);
     if (!is_file(gf))
       throw SceneError(file, std::string("grains.file"), "no such file \"" + gf + "\"",
                        o == origins.end() ? std::optional<std::string>() : o->second);

@@ -15,6 +15,9 @@
 
 namespace dem2d {
 
+// Position of the first byte that is not valid UTF-8 (as Python's decoder sees it), or npos.
+std::size_t utf8_error(const std::string& s);
+
 struct Scene {
   std::string path;  // as str(pathlib.Path(arg))
   std::string sha256;
