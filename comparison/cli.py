@@ -12,7 +12,10 @@ def cmd_run(a):
     if why:
         print(f"engine {eng.name}: {why}", file=sys.stderr)
         return 1
-    return eng.run(a.scene, a.out, a.set).returncode
+    try:
+        return eng.run(a.scene, a.out, a.set).returncode
+    except KeyboardInterrupt:                 # the engine has left DIR.partial by now
+        return 130
 
 
 def cmd_check(a):

@@ -1,5 +1,6 @@
 """The grains of a scene: reading the CSV file and checking the initial geometry."""
 import csv
+import io
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -12,7 +13,14 @@ COLUMNS = ("x", "y", "radius")
 def read_grains_csv(path):
     """CSV with header x,y,radius (any order); lines starting with '#' are comments."""
     rows, header, lines = [], None, []
-    with open(path, newline="") as f:
+    data = open(path, "rb").read()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        raise SceneError(path, None, f"line {line}: not UTF-8 "
+                         f"text (byte 0x{data[e.start]:02x})") from None
+    with io.StringIO(text, newline="") as f:
         for lineno, line in enumerate(f, 1):
             if not line.strip() or line.lstrip().startswith("#"):
                 continue

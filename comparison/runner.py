@@ -17,7 +17,6 @@ started, stops what runs (the engines leave `DIR.partial`, never a complete-look
 import hashlib
 import json
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -25,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import engines
+from .engines import child
 from .freshdir import fresh
 
 TASK_FILE = "task.json"
@@ -85,39 +85,20 @@ def reusable(task, ident):
 
 
 # --- one task, where it runs (a Dask worker or this process) ---------------------------
-def _set_pdeathsig():
-    """The engine dies with the worker that started it (no orphan renaming a folder
-    after the sweep was stopped)."""
-    try:
-        import ctypes
-        ctypes.CDLL("libc.so.6").prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
-    except OSError:
-        pass
-
-
 def execute(task, ident, argv, env, timeout=None):
     """Runs one task (the engine's argv and environment, made by its plug-in where the
     sweep started) into task.out; returns a Result (never raises for a failed run)."""
-    fresh(task.out)
+    why = fresh(task.out)
+    if why:                                    # not a run folder: never removed
+        return Result(task, 2, "bad input", 0.0, message=why)
     task.out.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     try:
-        p = subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                             text=True, preexec_fn=_set_pdeathsig)
+        rc, err, note = child.run(argv, env, timeout, subprocess.DEVNULL)
     except OSError as e:                       # the engine cannot start: nothing written
         return Result(task, None, "failed", time.perf_counter() - t0,
                       message=f"cannot start {argv[0]}: {e.strerror}")
-    try:
-        _, err = p.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        p.send_signal(signal.SIGINT)
-        try:
-            _, err = p.communicate(timeout=30)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            _, err = p.communicate()
-        err = f"timeout after {timeout:.0f} s\n" + (err or "")
-    rc = p.returncode
+    err = (note + "\n" if note else "") + (err or "")
     wall = time.perf_counter() - t0
     status, msg = _status(task.out, rc, err)
     if (task.out / "run.json").is_file():

@@ -7,6 +7,8 @@ table groups, cross-key bounds, grains file, grain geometry.
 """
 import hashlib
 import math
+import os
+import stat
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -163,6 +165,43 @@ def when_text(when):
     return f"{when['key']} = {show(when['equals'])}"
 
 
+def _check_limits(values, rules, err):
+    """The scene's name is one safe file-name component; the history has a bounded size."""
+    name, allowed = values.get("name"), set(rules["name_characters"])
+    if isinstance(name, str) and (not name or name[0] == "." or not set(name) <= allowed
+                                  or len(name) > rules["name_max_length"]):
+        raise err("name", f"expected at most {rules['name_max_length']} letters, digits, "
+                  f'".", "_" or "-", not starting with ".", got {show(name)}')
+    if "duration" in values and "output_interval" in values:
+        rows = math.floor(values["duration"] / values["output_interval"] + 1e-9) + 1.0 \
+            if values["duration"] / values["output_interval"] < 1e300 else math.inf
+        if rows > rules["max_history_rows"]:
+            raise err("output_interval", f"expected at most {rules['max_history_rows']} history "
+                      f"rows (floor(duration/output_interval) + 1), got {show(float(rows))}")
+
+
+def _grains_path(scene_path, text, err):
+    """grains.file: a .csv, relative to the scene without '..' segments, or absolute."""
+    if not text.endswith(".csv"):
+        raise err("grains.file", f"expected a path ending in .csv, got {show(text)}")
+    p = Path(text)
+    if not p.is_absolute() and ".." in p.parts:
+        raise err("grains.file", f"expected a path inside the scene's folder (no \"..\") or "
+                  f"an absolute one, got {show(text)}")
+    return scene_path.parent / p
+
+
+def _read_scene_bytes(path):
+    """The file's bytes; only a regular file (a FIFO would hang, /dev/zero never end)."""
+    try:
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode) and not stat.S_ISDIR(st.st_mode):
+            raise SceneError(path, None, "cannot read scene file (not a regular file)")
+        return path.read_bytes()
+    except OSError as e:
+        raise SceneError(path, None, f"cannot read scene file ({e.strerror})")
+
+
 def validate_raw(raw, file, origins=(), schema=None):
     """Validates a parsed scene dict; returns (values, present_tables, warnings)."""
     schema = schema or sch.load()
@@ -224,6 +263,7 @@ def validate_raw(raw, file, origins=(), schema=None):
             raise err(f"{t.path}.{other}", f"expected {lengths[first]} numbers like "
                       f"{first}, got {lengths[other]}")
 
+    _check_limits(values, schema.rules, err)
     for key in schema.keys.values():
         if key.path not in values:
             continue
@@ -248,20 +288,20 @@ def load_scene(path, sets=(), schema=None):
     """Reads, overrides and validates a scene; raises SceneError on bad input."""
     path = Path(path)
     schema = schema or sch.load()
-    try:
-        data = path.read_bytes()
-    except OSError as e:
-        raise SceneError(path, None, f"cannot read scene file ({e.strerror})")
+    data = _read_scene_bytes(path)
     try:
         raw = tomllib.loads(data.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise SceneError(path, None, f"invalid TOML: {e}")
+    except RecursionError:
+        raise SceneError(path, None, "invalid TOML: nested too deeply") from None
     origins = ov.apply(raw, sets, path)
     values, present, warnings = validate_raw(raw, path, origins, schema)
 
     grains_file = grains_sha = None
     if "grains.file" in values:
-        grains_file = path.parent / values["grains.file"]
+        grains_file = _grains_path(path, values["grains.file"],
+                                   lambda k, m: SceneError(path, k, m, origins.get(k)))
         if not grains_file.is_file():
             raise SceneError(path, "grains.file", f"no such file {show(str(grains_file))}",
                              origins.get("grains.file"))

@@ -8,10 +8,13 @@
 YADE is imported as a module (no console, no XMLRPC listener). The scene is validated by
 comparison.scene.load_scene, the one implementation of the schema's rules, before YADE
 is even imported: bad input exits with status 2 and its one-line message, writing
-nothing. Exit status: 0 ok, 2 bad input, 3 unstable (the folder is complete, run.json
-says why).
+nothing; so does an --out that is not a run folder or that another run holds (lock).
+Exit status: 0 ok, 2 bad input, 3 unstable (the folder is complete, run.json says why),
+1 failed (a write failed: DIR.partial, run.json status "failed"), 128 + signal number
+on SIGINT/SIGTERM/SIGHUP (DIR.partial, run.json status "interrupted").
 """
 import argparse
+import signal
 import sys
 from pathlib import Path
 
@@ -41,16 +44,30 @@ def main(argv=None):
         print("run_scene.py: error: SCENE and --out DIR are required", file=sys.stderr)
         return 2
     from comparison.errors import SceneError
+    from comparison.runio import interrupt
+    from comparison.runio.outdir import OutRefused, check_replaceable
     from comparison.scene import load_scene
+    interrupt.install()
     try:
         scene = load_scene(a.scene, a.set)
-    except SceneError as e:
+        check_replaceable(a.out)          # refuse early, before YADE's import
+        boot.import_yade(scene["engine.yade.threads"])
+        from yade_scripts.simulation import BadInput, Run
+        try:
+            return Run(scene, a.out, boot.version()).execute()
+        except BadInput as e:
+            print(e, file=sys.stderr)
+            return 2
+    except (SceneError, OutRefused) as e:
         print(e, file=sys.stderr)
         return 2
-    boot.import_yade(scene["engine.yade.threads"])
-    from yade_scripts.simulation import Run
-    return Run(scene, a.out, boot.version()).execute()
-
+    except (KeyboardInterrupt, interrupt.Interrupted) as e:
+        sig = interrupt.signal_of(e)
+        print(f"{a.out}: interrupted by {signal.Signals(sig).name}", file=sys.stderr)
+        return 128 + sig
+    except OSError as e:
+        print(f"run_scene.py: write failed: {e}; left in {a.out}.partial", file=sys.stderr)
+        return 1
 
 if __name__ == "__main__":
     sys.exit(main())

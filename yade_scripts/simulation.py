@@ -25,6 +25,7 @@ import sys
 import time as _time
 
 from comparison.runio import RunWriter
+from comparison.runio.interrupt import signal_of
 
 from . import history as hist
 from .breakage import Breakage
@@ -34,6 +35,10 @@ from .stability import FACTOR, Monitor, escaped
 from .window_feed import WindowFeed
 
 HOOK_NAME = "_yade_scripts_breakage_hook"
+
+
+class BadInput(Exception):
+    """A scene the validator accepts but YADE cannot run (one line; exit 2, nothing written)."""
 CHECK_EVERY = 16        # steps between energy checks
 
 
@@ -71,6 +76,17 @@ class Run:
             self.feed.window.set_step(dt)
             self.ks.append(self.feed.window.k)
         return dt
+
+    def check_steps(self, dt):
+        """duration/dt within schema [rules] max_steps (as dem2d checks its own dt)."""
+        from comparison import schema as sch
+        limit = sch.load().rules["max_steps"]
+        want = self.scene["duration"] / dt - 0.5 if dt > 0 else math.inf
+        want = float(math.ceil(want)) if math.isfinite(want) else want
+        if not want <= limit:
+            raise BadInput(f"{self.scene.path}: [engine.yade] dt_safety: expected at most "
+                           f"{limit!r} steps (duration/dt, dt = {dt!r} s from the critical "
+                           f"step), got {want!r}")
 
     # --- the hook -------------------------------------------------------------------------
     def feed_window(self, dt, step_id):
@@ -120,14 +136,23 @@ class Run:
             main = sys.modules["__main__"].__dict__
             main[HOOK_NAME] = builtins.__dict__[HOOK_NAME] = self._pyrunner_hook
             runner = w.PyRunner(command=f"{HOOK_NAME}()", iterPeriod=1, label="breakage")
-        self.model = model = build(scene, params, runner)
-        self.brk = brk = Breakage(model)
-        self.drive = drive = Drive(model)
-        self.monitor = mon = Monitor(model, drive)
+        try:
+            self.model = model = build(scene, params, runner)
+            self.brk = brk = Breakage(model)
+            self.drive = drive = Drive(model)
+            self.monitor = mon = Monitor(model, drive)
+            self.broke = False
+            self.feed, self.ks = None, []
+            dt0 = self.set_dt()
+            masses = [model.grains.mass[i] for i in model.grains.live()]
+            if not all(math.isfinite(m) and m > 0 for m in masses) or not math.isfinite(dt0):
+                raise ArithmeticError(f"grain masses or the time step not finite and "
+                                      f"positive (dt = {dt0!r} s)")
+        except (ArithmeticError, ValueError) as e:     # e.g. density * thickness = inf
+            raise BadInput(f"{scene.path}: YADE cannot build the scene from these values "
+                           f"({type(e).__name__}: {e})") from None
+        self.check_steps(dt0)
         sched = hist.Schedule(scene)
-        self.broke = False
-        self.feed, self.ks = None, []
-        dt0 = self.set_dt()
         self.feed = feed = WindowFeed(model, drive, tau, dt0)
         self.ks.append(feed.window.k)
         self.first_piston_force = None
@@ -144,50 +169,55 @@ class Run:
                 writer.warn(f"[engine.yade] threads = {params['threads']}: YADE runs with "
                             f"several threads are not bit-reproducible")
             every = feed.window.every_step
-            while not sched.done:
-                dt = O.dt
-                drive.before_step(O.time)
-                step()
-                steps += 1
-                mon.after_step(dt)
-                t = O.time
-                if use_runner:
-                    pass
-                elif ci and steps % ci == 0 and brk.cand:
-                    self.hook(t, dt, steps)
-                elif every:
-                    self.feed_window(dt, steps)
-                if self.broke:
-                    self.broke = False
-                    self.set_dt()
-                    every = feed.window.every_step
-                due = t + 0.5 * dt >= t_next
-                if due or steps % CHECK_EVERY == 0:
-                    why = mon.check()
+            try:
+                while not sched.done:
+                    dt = O.dt
+                    drive.before_step(O.time)
+                    step()
+                    steps += 1
+                    mon.after_step(dt)
+                    t = O.time
+                    if use_runner:
+                        pass
+                    elif ci and steps % ci == 0 and brk.cand:
+                        self.hook(t, dt, steps)
+                    elif every:
+                        self.feed_window(dt, steps)
+                    if self.broke:
+                        self.broke = False
+                        self.set_dt()
+                        every = feed.window.every_step
+                    due = t + 0.5 * dt >= t_next
+                    if due or steps % CHECK_EVERY == 0:
+                        why = mon.check()
+                        if why:
+                            status, message = "unstable", why
+                            break
+                    if not due:
+                        continue
+                    feed.push(dt, steps)               # K = 1: read now (no-op when pushed)
+                    nrows, snaps = sched.take(t, dt)
+                    state = hist.observe(model, t, feed)
+                    solved, self.pre = self.pre or state, None
+
+                    py = O.bodies[pid].state.pos[1] if pid is not None else None
+                    why = escaped(model, state, py)
                     if why:
                         status, message = "unstable", why
                         break
-                if not due:
-                    continue
-                feed.push(dt, steps)               # K = 1: read now (no-op when pushed)
-                nrows, snaps = sched.take(t, dt)
-                state = hist.observe(model, t, feed)
-                solved, self.pre = self.pre or state, None
-
-                py = O.bodies[pid].state.pos[1] if pid is not None else None
-                why = escaped(model, state, py)
-                if why:
-                    status, message = "unstable", why
-                    break
-                if nrows:
-                    values = hist.row(model, state, solved, brk.broken, utils.unbalancedForce(),
-                                      feed)
-                    for _ in range(nrows):
-                        writer.history(values)
-                for s in snaps:
-                    g, c = hist.snapshot_rows(state, solved)
-                    writer.snapshot(s, t, g, c)
-                t_next = self.t_next = sched.next_time()
+                    if nrows:
+                        values = hist.row(model, state, solved, brk.broken, utils.unbalancedForce(),
+                                          feed)
+                        for _ in range(nrows):
+                            writer.history(values)
+                    for s in snaps:
+                        g, c = hist.snapshot_rows(state, solved)
+                        writer.snapshot(s, t, g, c)
+                    t_next = self.t_next = sched.next_time()
+            except BaseException as e:
+                if signal_of(e) is not None:
+                    writer.progress = f"after step {steps} (t = {O.time!r} s)"
+                raise
             wall = _time.perf_counter() - wall0
             cpu = _time.process_time() - cpu0
             crit, osc = self.critical

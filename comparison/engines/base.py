@@ -1,9 +1,12 @@
 """The one interface every engine plug-in implements: run a scene into a folder, say its version."""
 import os
 import subprocess
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+
+from . import child
 
 
 @dataclass
@@ -54,13 +57,15 @@ class Engine:
         return h.hexdigest()
 
     def run(self, scene, out, sets=(), timeout=None, quiet=False):
+        """Runs the engine (child.py: signals are forwarded, the engine is never killed
+        before it could leave DIR.partial); a timeout ends it like Ctrl-C."""
         t0 = time.perf_counter()
-        p = subprocess.run(self.command(Path(scene), Path(out), sets), env=self.env(),
-                           stdout=subprocess.DEVNULL if quiet else None,
-                           stderr=subprocess.PIPE, text=True, timeout=timeout)
-        if not quiet and p.stderr:
-            print(p.stderr, end="", flush=True)
-        return RunResult(self.name, Path(out), p.returncode, p.stderr, time.perf_counter() - t0)
+        rc, err, note = child.run(self.command(Path(scene), Path(out), sets), self.env(),
+                                  timeout, subprocess.DEVNULL if quiet else None)
+        err = (note + "\n" if note else "") + (err or "")
+        if not quiet and err:
+            print(err, end="", flush=True, file=sys.stderr)
+        return RunResult(self.name, Path(out), rc, err, time.perf_counter() - t0)
 
 
 def set_args(sets):
