@@ -45,19 +45,22 @@ def main(argv=None):
         return 2
     from comparison.errors import SceneError
     from comparison.runio import interrupt
-    from comparison.runio.outdir import OutRefused, check_replaceable
+    from comparison.runio.outdir import Claim, OutRefused
     from comparison.scene import load_scene
     interrupt.install()
     try:
         scene = load_scene(a.scene, a.set)
-        check_replaceable(a.out)          # refuse early, before YADE's import
-        boot.import_yade(scene["engine.yade.threads"])
-        from yade_scripts.simulation import BadInput, Run
+        claim = Claim(a.out)              # the lock, before YADE's import; nothing removed yet
         try:
-            return Run(scene, a.out, boot.version()).execute()
-        except BadInput as e:
-            print(e, file=sys.stderr)
-            return 2
+            boot.import_yade(scene["engine.yade.threads"])
+            from yade_scripts.simulation import BadInput, Run
+            try:
+                return Run(scene, a.out, boot.version(), claim).execute()
+            except BadInput as e:
+                print(e, file=sys.stderr)
+                return 2
+        finally:
+            claim.release()
     except (SceneError, OutRefused) as e:
         print(e, file=sys.stderr)
         return 2

@@ -51,8 +51,8 @@ def engine_params(scene):
 
 
 class Run:
-    def __init__(self, scene, out, version):
-        self.scene, self.out, self.version = scene, out, version
+    def __init__(self, scene, out, version, claim=None):
+        self.scene, self.out, self.version, self.claim = scene, out, version, claim
         self.params = engine_params(scene)
         self.hook_seconds = 0.0
         self.dts = []
@@ -163,7 +163,7 @@ class Run:
         self.pre = None
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         with RunWriter(self.out, "yade", self.version, scene,
-                       extra_columns=["unbalanced_force"]) as writer:
+                       extra_columns=["unbalanced_force"], claim=self.claim) as writer:
             self.writer = writer
             if params["threads"] > 1:
                 writer.warn(f"[engine.yade] threads = {params['threads']}: YADE runs with "

@@ -2,9 +2,10 @@
 
 `--out DIR` is refused (OutRefused: exit 2, nothing touched) when DIR or DIR.partial
 exists and is not a run folder, when DIR.lock is held by another run (flock), or when
-the parent cannot be written. Once claimed, the previous DIR and DIR.partial are removed
-(a re-run never leaves a stale DIR beside its DIR.partial) and DIR.partial/snapshots/ is
-created. The lock is released, and DIR.lock removed, by release().
+the parent cannot be written. Claim(out) takes the lock; prepare() then removes the
+previous DIR and DIR.partial (a re-run never leaves a stale DIR beside its DIR.partial)
+and creates DIR.partial/snapshots/. The lock is released, and DIR.lock removed, by
+release().
 """
 import fcntl
 import os
@@ -75,6 +76,8 @@ class Claim:
             raise OutRefused(f"{self.final.parent}: --out: cannot create the folder "
                              f"({e.strerror})") from None
         self._lock()
+
+    def prepare(self):
         try:
             for d in (self.partial, self.final):
                 if d.exists():

@@ -55,7 +55,7 @@ class _Csv:
 class RunWriter:
     """with RunWriter(out, engine, version, scene, extra_columns) as w: w.history(...); w.finish(...)"""
 
-    def __init__(self, out, engine, engine_version, scene, extra_columns=()):
+    def __init__(self, out, engine, engine_version, scene, extra_columns=(), claim=None):
         self.final = Path(out)
         self.partial = self.final.with_name(self.final.name + ".partial")
         self.out = sch.load().output
@@ -70,10 +70,13 @@ class RunWriter:
             "warnings": list(scene.warnings), "snapshots": [],
         }
         self.extra = list(extra_columns)
+        self.claim = claim              # an outdir.Claim taken earlier, or None
         self._t0 = time.perf_counter()
 
     def __enter__(self):
-        self.claim = Claim(self.final)        # raises OutRefused: nothing touched
+        if self.claim is None:
+            self.claim = Claim(self.final)    # raises OutRefused: nothing touched
+        self.claim.prepare()
         try:
             text = self._meta_text(dict(self.meta, status="failed", message=(
                 f"the run did not finish: it was killed, or is still running "
