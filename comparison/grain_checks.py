@@ -38,6 +38,8 @@ def read_grains_csv(path):
             row = []
             for name, text in zip(header, cells):
                 try:
+                    if not text.isascii():     # float() reads full-width digits; dem2d does not
+                        raise ValueError(text)
                     value = float(text)
                 except ValueError:
                     raise SceneError(path, None, f'line {lineno}: {name}: expected a number, '

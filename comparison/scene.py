@@ -54,6 +54,13 @@ def _is_number(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _finite(v):
+    try:
+        return math.isfinite(v)
+    except OverflowError:            # an integer beyond the double range
+        return False
+
+
 def _check_type(key, value, err):
     t = key.type
     ok = {"string": isinstance(value, str),
@@ -66,9 +73,11 @@ def _check_type(key, value, err):
             bad = next(x for x in value if not _is_number(x))
             raise err(key.path, f"expected an array of numbers, got an item {show(bad)}")
         raise err(key.path, f"expected {TYPE_NAMES[t]}, got {show(value)}")
-    if t == "number" and not math.isfinite(value):
+    if t == "integer" and not -2**63 <= value < 2**63:     # what dem2d's TOML reader holds
+        raise err(key.path, f"expected an integer between -2^63 and 2^63-1, got {value}")
+    if t == "number" and not _finite(value):
         raise err(key.path, f"expected a finite number, got {show(value)}")
-    if t == "number-array" and not all(math.isfinite(x) for x in value):
+    if t == "number-array" and not all(_finite(x) for x in value):
         raise err(key.path, "expected finite numbers")
 
 
@@ -290,7 +299,7 @@ def load_scene(path, sets=(), schema=None):
     schema = schema or sch.load()
     data = _read_scene_bytes(path)
     try:
-        raw = tomllib.loads(data.decode("utf-8"))
+        raw = tomllib.loads(data.decode("utf-8-sig"))     # a leading BOM, as dem2d's reader
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise SceneError(path, None, f"invalid TOML: {e}")
     except RecursionError:

@@ -75,7 +75,9 @@ GrainsCsv read_grains_csv(const std::string& path) {
   long lineno = 0;
   size_t pos = 0;
   while (pos < text.size()) {
-    size_t e = text.find('\n', pos);
+    // Lines end at \n, \r\n or a lone \r, as Python's universal newlines split them.
+    size_t e = text.find_first_of("\r\n", pos);
+    if (e != std::string::npos && text[e] == '\r' && e + 1 < text.size() && text[e + 1] == '\n') ++e;
     std::string line = text.substr(pos, e == std::string::npos ? std::string::npos : e - pos + 1);
     pos = e == std::string::npos ? text.size() : e + 1;
     ++lineno;
