@@ -181,6 +181,12 @@ def _check_limits(values, rules, err):
                                   or len(name) > rules["name_max_length"]):
         raise err("name", f"expected at most {rules['name_max_length']} letters, digits, "
                   f'".", "_" or "-", not starting with ".", got {show(name)}')
+    snaps = values.get("snapshot_times") or []
+    for i in range(1, len(snaps)):
+        if f"{snaps[i]:.6f}" == f"{snaps[i - 1]:.6f}":
+            raise err("snapshot_times", f"item {i}: expected a time whose file name (%.6f) "
+                      f"differs from item {i - 1}'s, got {show(snaps[i])} (both "
+                      f"{snaps[i]:.6f})")
     if "duration" in values and "output_interval" in values:
         rows = math.floor(values["duration"] / values["output_interval"] + 1e-9) + 1.0 \
             if values["duration"] / values["output_interval"] < 1e300 else math.inf

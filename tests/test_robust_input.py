@@ -3,6 +3,8 @@ never as a run that simulated nothing, a hang, an abort or a traceback (issue 14
 defects 3, 5, 6), in every engine."""
 import os
 import resource
+import subprocess
+from pathlib import Path
 
 import pytest
 
@@ -102,3 +104,15 @@ def test_the_runner_never_removes_a_folder_that_is_not_a_run(tmp_path):
     res = runner.execute(task, {}, ["/bin/true"], dict(os.environ))
     assert res.status == "bad input" and "not a run folder" in res.message
     assert tree(tmp_path) == before
+
+
+def test_yade_leaves_no_temporary_folder(tmp_path):
+    code = ("import sys; sys.path.insert(0, %r)\n"
+            "from yade_scripts import boot\nboot.import_yade()\n"
+            "from yade import O\nprint(O.tmpFilename())\n") % str(REPO)
+    from robust_helpers import PYTHON, env
+    r = subprocess.run([PYTHON, "-c", code], env=env("yade"), capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    d = Path(r.stdout.strip().splitlines()[-1]).parent
+    assert d.name.startswith("yade-") and not d.exists()

@@ -5,9 +5,11 @@ importing the package from /usr/bin/python3 opens none (tests/test_yade_ports.py
 it). OpenMP reads OMP_NUM_THREADS when libgomp is first loaded, i.e. during this import,
 so the thread count must be set before it.
 """
+import atexit
 import contextlib
 import io
 import os
+import shutil
 import sys
 
 YADE_PY = os.environ.get("YADE_PY", "/usr/lib/x86_64-linux-gnu/yade-double/py")
@@ -23,7 +25,19 @@ def import_yade(threads=1):
     with contextlib.redirect_stdout(io.StringIO()):
         import yade  # noqa: F401  (populates builtins with O, Omega and the classes)
         import yade.utils  # noqa: F401
+    _remove_temp_dir_at_exit()
     return sys.modules["yade"]
+
+
+def _remove_temp_dir_at_exit():
+    """YADE makes /tmp/yade-XXXXXX at import and never removes it: this process does."""
+    try:
+        from yade import O
+        d = os.path.dirname(O.tmpFilename())
+    except Exception:
+        return
+    if os.path.basename(d).startswith("yade-") and os.path.isdir(d):
+        atexit.register(shutil.rmtree, d, True)
 
 
 def version():

@@ -238,6 +238,21 @@ void check_limits(const Values& values, const Schema& s, const Ctx& c) {
                          " letters, digits, \".\", \"_\" or \"-\", not starting with \".\", got " +
                          show(n->second));
   }
+  auto st = values.find("snapshot_times");
+  if (st != values.end() && st->second.kind == Value::Kind::Array) {
+    const auto& a = st->second.arr;
+    auto stem = [](double t) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.6f", t);
+      return std::string(b);
+    };
+    for (size_t i = 1; i < a.size(); ++i)
+      if (stem(a[i].as_double()) == stem(a[i - 1].as_double()))
+        c.fail("snapshot_times", "item " + std::to_string(i) +
+                                     ": expected a time whose file name (%.6f) differs from item " +
+                                     std::to_string(i - 1) + "'s, got " + show(a[i]) + " (both " +
+                                     stem(a[i].as_double()) + ")");
+  }
   auto d = values.find("duration"), iv = values.find("output_interval");
   if (d != values.end() && iv != values.end()) {
     const double q = d->second.as_double() / iv->second.as_double();
