@@ -82,6 +82,11 @@ def cmd_sensitivity(a):
     return sensitivity.main(mode=a.mode, jobs=a.jobs)
 
 
+def cmd_vtk(a):
+    from . import vtk_export
+    return vtk_export.main(a.run_dir, a.out)
+
+
 def cmd_bench(a):
     from . import bench
     return bench.main(mode=a.mode, only=a.only, out=a.out)
@@ -162,6 +167,11 @@ def parser():
     p.add_argument("--mode", choices=["quick", "full"], default="quick")
     p.add_argument("--jobs", type=int, default=2)
     p.set_defaults(func=cmd_sensitivity)
+    p = sub.add_parser("vtk", help="a run's snapshots as VTK PolyData (.vtp) and a .pvd "
+                       "time series for ParaView")
+    p.add_argument("run_dir")
+    p.add_argument("--out", help="folder of the files (default RUN_DIR/vtk)")
+    p.set_defaults(func=cmd_vtk)
     p = sub.add_parser("docs", help="regenerate scenes/README.md's key table")
     p.add_argument("--check", action="store_true", help="only report whether it is stale")
     p.set_defaults(func=cmd_docs)
