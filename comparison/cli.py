@@ -12,8 +12,15 @@ def cmd_run(a):
     if why:
         print(f"engine {eng.name}: {why}", file=sys.stderr)
         return 1
+    from .progress import RunProgress
+    from .scene import load_scene
     try:
-        return eng.run(a.scene, a.out, a.set).returncode
+        s = load_scene(a.scene, a.set)
+        progress = RunProgress(a.out, s["duration"], s["output_interval"], eng.name)
+    except SceneError:
+        progress = None                       # the engine says why, with exit 2
+    try:
+        return eng.run(a.scene, a.out, a.set, progress=progress).returncode
     except KeyboardInterrupt:                 # the engine has left DIR.partial by now
         return 130
 

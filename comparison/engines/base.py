@@ -56,12 +56,19 @@ class Engine:
             h.update(p.read_bytes())
         return h.hexdigest()
 
-    def run(self, scene, out, sets=(), timeout=None, quiet=False):
+    def run(self, scene, out, sets=(), timeout=None, quiet=False, progress=None):
         """Runs the engine (child.py: signals are forwarded, the engine is never killed
-        before it could leave DIR.partial); a timeout ends it like Ctrl-C."""
+        before it could leave DIR.partial); a timeout ends it like Ctrl-C. progress: a
+        progress.RunProgress fed while it runs and closed at the end."""
         t0 = time.perf_counter()
-        rc, err, note = child.run(self.command(Path(scene), Path(out), sets), self.env(),
-                                  timeout, subprocess.DEVNULL if quiet else None)
+        rc = None
+        try:
+            rc, err, note = child.run(self.command(Path(scene), Path(out), sets), self.env(),
+                                      timeout, subprocess.DEVNULL if quiet else None,
+                                      on_tick=progress.tick if progress else None)
+        finally:
+            if progress:
+                progress.close(rc)
         err = (note + "\n" if note else "") + (err or "")
         if not quiet and err:
             print(err, end="", flush=True, file=sys.stderr)

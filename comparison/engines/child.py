@@ -9,6 +9,7 @@ run.json status "interrupted" before it is killed.
 import signal
 import subprocess
 import threading
+import time
 
 GRACE = 30.0
 
@@ -31,9 +32,25 @@ def _stop(p, sig):
         return p.communicate()[1]
 
 
-def run(argv, env, timeout=None, stdout=None):
+def _wait(p, timeout, on_tick, every=0.5):
+    """p.communicate(timeout), calling on_tick() every `every` seconds meanwhile."""
+    if on_tick is None:
+        return p.communicate(timeout=timeout)[1]
+    t_end = None if timeout is None else time.monotonic() + timeout
+    while True:
+        step = every if t_end is None else max(0.0, min(every, t_end - time.monotonic()))
+        try:
+            return p.communicate(timeout=step)[1]
+        except subprocess.TimeoutExpired:
+            if t_end is not None and time.monotonic() >= t_end:
+                raise subprocess.TimeoutExpired(p.args, timeout) from None
+            on_tick()
+
+
+def run(argv, env, timeout=None, stdout=None, on_tick=None):
     """(returncode, stderr text, note); raises KeyboardInterrupt after the child has ended,
-    OSError when it cannot start. note is "" or says why the child was stopped."""
+    OSError when it cannot start. note is "" or says why the child was stopped. on_tick
+    is called about twice a second while the child runs (progress)."""
     p = subprocess.Popen(argv, env=env, stdout=stdout, stderr=subprocess.PIPE, text=True,
                          preexec_fn=die_with_parent)
     old = {}
@@ -42,7 +59,7 @@ def run(argv, env, timeout=None, stdout=None):
             old[s] = signal.signal(s, lambda sig, frame: p.poll() is None and p.send_signal(sig))
     try:
         try:
-            _, err = p.communicate(timeout=timeout)
+            err = _wait(p, timeout, on_tick)
             return p.returncode, err, ""
         except subprocess.TimeoutExpired:
             err = _stop(p, signal.SIGINT)
