@@ -6,6 +6,7 @@ import subprocess
 from robust_helpers import PYTHON, REPO, SCENE
 
 SETS = ["--set", "duration=0.01", "--set", "snapshot_times=[]"]
+LONGER = ["--set", "duration=0.03", "--set", "snapshot_times=[]"]     # > 1 s: a few ticks
 
 
 def _cmd(out, sets=SETS):
@@ -15,7 +16,7 @@ def _cmd(out, sets=SETS):
 
 def test_a_terminal_gets_a_progress_bar(tmp_path):
     master, slave = pty.openpty()
-    p = subprocess.Popen(_cmd(tmp_path / "r"), stdout=slave, stderr=slave, cwd=REPO,
+    p = subprocess.Popen(_cmd(tmp_path / "r", LONGER), stdout=slave, stderr=slave, cwd=REPO,
                          env=dict(os.environ, PROGRESS_DELAY="0"))
     os.close(slave)
     out = b""
@@ -46,8 +47,7 @@ def test_a_log_gets_one_plain_line(tmp_path):
 
 
 def test_plain_periodic_lines_when_not_a_terminal(tmp_path):
-    sets = ["--set", "duration=0.03", "--set", "snapshot_times=[]"]
-    r = subprocess.run(_cmd(tmp_path / "r", sets), capture_output=True, text=True, cwd=REPO,
+    r = subprocess.run(_cmd(tmp_path / "r", LONGER), capture_output=True, text=True, cwd=REPO,
                        env=dict(os.environ, PROGRESS_PLAIN_EVERY="0", CI=""), timeout=60)
     assert r.returncode == 0
     lines = r.stderr.splitlines()
