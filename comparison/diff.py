@@ -73,6 +73,10 @@ def load(path, label):
         run = read_run(path, snapshots=False)
     except RunFormatError as e:
         raise DiffError(f"{label}: {e}") from None
+    partial = run.path.with_name(run.path.name + ".partial")
+    if partial.exists():            # a later run into the same folder did not finish
+        print(f"diff: warning: {label} ({run.path}) has {partial} beside it: a later run "
+              f"did not finish; comparing the older, complete one", file=sys.stderr)
     usable(run, label)
     return run
 

@@ -123,3 +123,12 @@ def test_cli_prints_and_writes_csv_and_json(tmp_path, sc, capsys):
     assert csv[0] == "metric,quantity,axis,window,a,b,value,unit,note"
     assert cli.main(["diff", str(a), str(b)]) == 0  # default prefix beside the runs
     assert (tmp_path / "diff_a_b.json").is_file()
+
+
+def test_a_stale_run_beside_an_unfinished_one_is_named(tmp_path, sc, capsys):
+    a = make_run(tmp_path / "a", sc, T, 1e6 * T, engine="ea")
+    b = make_run(tmp_path / "b", sc, T, 1e6 * T, engine="eb")
+    (tmp_path / "b.partial").mkdir()
+    assert diff.main(str(a), str(b), out=str(tmp_path / "d")) == 0
+    err = capsys.readouterr().err
+    assert "RUN_B" in err and "b.partial" in err and "did not finish" in err
