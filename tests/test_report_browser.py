@@ -82,3 +82,33 @@ def test_the_report_screenshot_is_not_blank(page, tmp_path):
     rgb = img[..., :3]
     assert np.std(rgb) > 0.05                    # figures and text, not an empty page
     assert (rgb.reshape(-1, 3).std(axis=1) > 0.1).mean() > 0.005   # coloured plot lines
+
+
+def test_the_force_chain_animation_decodes_and_loads_in_chromium(tmp_path):
+    import base64
+    import io
+
+    from PIL import Image
+
+    from conftest import REPO
+    from robust_helpers import run
+    res = tmp_path / "results" / "oedometer32"
+    r = run("reference", res / "reference", ["duration=1e-3",
+                                              "snapshot_times=[0.0,0.0005,0.001]"])
+    assert r.returncode == 0, r.stderr
+    scene = load_scene(REPO / "scenes" / "oedometer32.toml",
+                       ["duration=1e-3", "snapshot_times=[0.0,0.0005,0.001]"])
+    path, _, _ = build.build(scene, res, tmp_path / "rep", ver_dir=tmp_path / "ver")
+    text = path.read_text()
+    m = re.search(r'alt="force chains over time" class="animation" '
+                  r'src="data:image/gif;base64,([^"]+)"', text)
+    assert m, "no animation in the report"
+    gif = Image.open(io.BytesIO(base64.b64decode(m.group(1))))
+    assert gif.n_frames == 3 and gif.info.get("loop") == 0
+    probed = tmp_path / "probed.html"
+    probed.write_text(text.replace("<head>", "<head>" + PROBE_HEAD, 1)
+                      .replace("</body>", PROBE_TAIL + "</body>", 1))
+    out = _chromium("--window-size=1400,1000", "--dump-dom", probed.as_uri(), tmp=tmp_path)
+    info = json.loads(re.search(r'<pre id="probe">(.*?)</pre>', out.stdout, re.S).group(1)
+                      .replace("&quot;", '"').replace("&amp;", "&"))
+    assert info["broken"] == 0 and info["errors"] == [] and info["images"] >= 4

@@ -13,7 +13,7 @@ from ..errors import SceneError
 from ..paths import REPO
 from ..runio import RunFormatError, read_run
 from ..scene import load_scene
-from . import bench_section, ensemble_section, figures
+from . import animation, bench_section, ensemble_section, figures
 from .diagnose import findings
 from .html import esc, fmt, img, page, table
 
@@ -319,7 +319,13 @@ def build(scene, results, out, ver_dir=verify.OUT):
                 + "<p class='caption'>Discs to scale, coloured by generation (0: initial "
                   "grains). Red segments: contact normal forces, centre to centre (to the "
                   "contact point for a wall), width ∝ fn with one scale per row, so the "
-                  "engines compare directly at each time.</p>")
+                  "engines compare directly at each time.</p>"
+                + "<h3>Force chains over time</h3>"
+                + animation.gif_tag(animation.force_chain_gif(runs, width, snaps),
+                                    "force chains over time")
+                + "<p class='caption'>The same drawing, one frame per snapshot time "
+                  f"({animation.FPS} frames a second, looping), one fn scale for the whole "
+                  "run; add snapshot times to the scene for a finer animation.</p>")
     body.append("<h2>Breakage and mass</h2>" + img(figures.breakage_and_mass(runs),
                                                   "breakage and mass"))
     body.append("<h2>Metrics</h2>" + metrics_section(pairs)

@@ -122,6 +122,46 @@ def _piston_y_at(run, t):
     return float(np.interp(t, h["time"].to_numpy(float)[ok], py[ok])) if ok.any() else None
 
 
+def draw_snapshot(ax, run, label, t_req, snap, width, fmax):
+    """One engine's snapshot on ax: discs coloured by generation, contact normal forces as
+    segments of width proportional to fn (fmax: the scale), walls and piston."""
+    grains, contacts = snap
+    actual = next((s["time"] for s in run.meta["snapshots"] if s["requested"] == t_req),
+                  t_req)
+    gen = grains["generation"].to_numpy(int)
+    patches = [Circle((x, y), r) for x, y, r in
+               grains[["x", "y", "radius"]].to_numpy(float)]
+    pc = PatchCollection(patches, facecolor=[GEN_COLORS[min(g, 3)] for g in gen],
+                         edgecolor="#444444", linewidth=0.5)
+    ax.add_collection(pc)
+    pos = {int(i): (x, y) for i, x, y in grains[["id", "x", "y"]].to_numpy(float)}
+    segs, lws = [], []
+    for i, j, x, y, fn in contacts[["i", "j", "x", "y", "fn"]].to_numpy(float):
+        if not fn > 0:
+            continue
+        i, j = int(i), int(j)
+        a = pos.get(i) if i >= 0 else (x, y)
+        b = pos.get(j) if j >= 0 else (x, y)
+        if a is None or b is None:
+            continue
+        segs.append([a, b])
+        lws.append(0.4 + 6.0 * fn / fmax if fmax > 0 else 0.5)
+    ax.add_collection(LineCollection(segs, linewidths=lws, colors="#b30000",
+                                     capstyle="round", zorder=3))
+    top = grains["y"].max() + grains["radius"].max() if len(grains) else width
+    py = _piston_y_at(run, actual)
+    ymax = max(top, py or 0.0)
+    ax.plot([0, 0, width, width], [ymax * 1.02, 0, 0, ymax * 1.02], color="black", lw=1.5)
+    if py is not None:
+        ax.plot([-0.001, width + 0.001], [py, py], color="#1b4332", lw=3)
+    ax.set_xlim(-0.002, width + 0.002)
+    ax.set_ylim(-0.002, ymax * 1.02 + 0.002)
+    n_broken = int((gen > 0).sum())
+    ax.set_title(f"{label}, t = {1e3 * actual:.3g} ms\n{len(grains)} grains "
+                 f"({n_broken} fragments), {len(segs)} contacts\nmax fn "
+                 f"{contacts['fn'].max() if len(contacts) else 0:.3g} N", fontsize=9)
+
+
 def force_chains(runs, width, snapshots):
     """Fig. 6a: per snapshot time (rows) and engine (columns): discs to scale, coloured by
     generation; contact forces as segments (centre-centre, or centre-contact point for a
@@ -151,41 +191,7 @@ def force_chains(runs, width, snapshots):
                 ax.text(0.5, 0.5, "no snapshot", ha="center", transform=ax.transAxes)
                 ax.set_title(f"{label}, t = {1e3 * t_req:.3g} ms", fontsize=10)
                 continue
-            grains, contacts = snap
-            actual = next((s["time"] for s in run.meta["snapshots"] if s["requested"] == t_req),
-                          t_req)
-            gen = grains["generation"].to_numpy(int)
-            patches = [Circle((x, y), r) for x, y, r in
-                       grains[["x", "y", "radius"]].to_numpy(float)]
-            pc = PatchCollection(patches, facecolor=[GEN_COLORS[min(g, 3)] for g in gen],
-                                 edgecolor="#444444", linewidth=0.5)
-            ax.add_collection(pc)
-            pos = {int(i): (x, y) for i, x, y in grains[["id", "x", "y"]].to_numpy(float)}
-            segs, lws = [], []
-            for i, j, x, y, fn in contacts[["i", "j", "x", "y", "fn"]].to_numpy(float):
-                if not fn > 0:
-                    continue
-                i, j = int(i), int(j)
-                a = pos.get(i) if i >= 0 else (x, y)
-                b = pos.get(j) if j >= 0 else (x, y)
-                if a is None or b is None:
-                    continue
-                segs.append([a, b])
-                lws.append(0.4 + 6.0 * fn / fmax if fmax > 0 else 0.5)
-            ax.add_collection(LineCollection(segs, linewidths=lws, colors="#b30000",
-                                             capstyle="round", zorder=3))
-            top = grains["y"].max() + grains["radius"].max() if len(grains) else width
-            py = _piston_y_at(run, actual)
-            ymax = max(top, py or 0.0)
-            ax.plot([0, 0, width, width], [ymax * 1.02, 0, 0, ymax * 1.02], color="black", lw=1.5)
-            if py is not None:
-                ax.plot([-0.001, width + 0.001], [py, py], color="#1b4332", lw=3)
-            ax.set_xlim(-0.002, width + 0.002)
-            ax.set_ylim(-0.002, ymax * 1.02 + 0.002)
-            n_broken = int((gen > 0).sum())
-            ax.set_title(f"{label}, t = {1e3 * actual:.3g} ms\n{len(grains)} grains "
-                         f"({n_broken} fragments), {len(segs)} contacts\nmax fn "
-                         f"{contacts['fn'].max() if len(contacts) else 0:.3g} N", fontsize=9)
+            draw_snapshot(ax, run, label, t_req, snap, width, fmax)
     leg = [Patch(facecolor=GEN_COLORS[g], edgecolor="#444444", label=f"generation {g}")
            for g in range(3)]
     leg.append(Line2D([], [], color="#b30000", lw=4, label="contact normal force (width ∝ fn, "
