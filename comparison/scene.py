@@ -61,8 +61,15 @@ def _finite(v):
         return False
 
 
+def _big_int(v):
+    """An integer literal dem2d's TOML reader cannot hold (beyond 64 bits)."""
+    return isinstance(v, int) and not isinstance(v, bool) and not -2**63 <= v < 2**63
+
+
 def _check_type(key, value, err):
     t = key.type
+    if _big_int(value) or isinstance(value, list) and any(_big_int(x) for x in value):
+        raise err(key.path, f"expected integers between -2^63 and 2^63-1, got {value}")
     ok = {"string": isinstance(value, str),
           "boolean": isinstance(value, bool),
           "integer": isinstance(value, int) and not isinstance(value, bool),
@@ -73,8 +80,6 @@ def _check_type(key, value, err):
             bad = next(x for x in value if not _is_number(x))
             raise err(key.path, f"expected an array of numbers, got an item {show(bad)}")
         raise err(key.path, f"expected {TYPE_NAMES[t]}, got {show(value)}")
-    if t == "integer" and not -2**63 <= value < 2**63:     # what dem2d's TOML reader holds
-        raise err(key.path, f"expected an integer between -2^63 and 2^63-1, got {value}")
     if t == "number" and not _finite(value):
         raise err(key.path, f"expected a finite number, got {show(value)}")
     if t == "number-array" and not all(_finite(x) for x in value):
