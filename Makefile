@@ -16,7 +16,7 @@ DEBS       := yade python3-numpy python3-scipy python3-pandas python3-matplotlib
 
 export PYTHON
 
-.PHONY: all deps build run test ctest pytest report verify bench regold docs packing clean \
+.PHONY: all deps build run test ctest pytest report verify bench regold docs packing clean fuzz \
         convergence sensitivity
 
 all: build
@@ -52,6 +52,19 @@ test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	$(PYTHON) -m pytest tests -q
 
+# libFuzzer + AddressSanitizer on the scene and grains loaders (FUZZ_SECONDS, default 10
+# minutes); new inputs go to $(BUILD)-fuzz/corpus, the seeds are reference_solver/fuzz/corpus.
+FUZZ_DEBS    := clang libclang-rt-14-dev
+FUZZ_SECONDS ?= 600
+fuzz: deps
+	$(call install_missing,$(FUZZ_DEBS))
+	@cmake -S reference_solver -B $(BUILD)-fuzz -DCMAKE_BUILD_TYPE=Release \
+	  -DCMAKE_CXX_COMPILER=clang++ -DDEM2D_FUZZ=ON >/dev/null
+	@cmake --build $(BUILD)-fuzz --target fuzz_loaders -j $(JOBS)
+	@mkdir -p $(BUILD)-fuzz/corpus
+	$(BUILD)-fuzz/fuzz_loaders -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	  -print_final_stats=1 $(BUILD)-fuzz/corpus reference_solver/fuzz/corpus
+
 bench: build
 	$(PYTHON) -m comparison bench --mode $(BENCH)
 
@@ -85,4 +98,4 @@ packing: build
 	  --seed $$s --out scenes/packings/oedometer80/seed$$s.grains.csv || exit 1; done
 
 clean:
-	rm -rf results reports bench $(BUILD)
+	rm -rf results reports bench $(BUILD) $(BUILD)-fuzz

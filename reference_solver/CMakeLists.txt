@@ -68,3 +68,23 @@ if(EXISTS ${DEM2D_PYTHON})
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/..)
   endforeach()
 endif()
+
+# Fuzzing the scene and grains loaders (issue 14). ctest replays the corpus through the
+# target (no libFuzzer needed); `make fuzz` configures a clang build with DEM2D_FUZZ=ON
+# and runs libFuzzer with AddressSanitizer (leaks included) on the loaders' sources.
+add_executable(fuzz_replay fuzz/fuzz_loaders.cpp)
+target_compile_definitions(fuzz_replay PRIVATE FUZZ_REPLAY)
+target_link_libraries(fuzz_replay PRIVATE dem2d_core)
+file(GLOB FUZZ_CORPUS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/*)
+add_test(NAME fuzz.replay_corpus COMMAND fuzz_replay ${FUZZ_CORPUS})
+option(DEM2D_FUZZ "build the libFuzzer target fuzz_loaders (needs clang)" OFF)
+if(DEM2D_FUZZ)
+  set(LOADER_SOURCES scene.cpp grains_csv.cpp schema.cpp value.cpp pyfmt.cpp sha256.cpp
+      posix_path.cpp)
+  list(TRANSFORM LOADER_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/)
+  add_executable(fuzz_loaders fuzz/fuzz_loaders.cpp ${LOADER_SOURCES} ${SCHEMA_CPP})
+  target_include_directories(fuzz_loaders PRIVATE src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_compile_options(fuzz_loaders PRIVATE -g -fsanitize=fuzzer,address)
+  target_link_options(fuzz_loaders PRIVATE -fsanitize=fuzzer,address)
+  target_link_libraries(fuzz_loaders PRIVATE tomlplusplus::tomlplusplus)
+endif()
