@@ -11,12 +11,12 @@ JOBS   ?= 2
 # python3-siconos: the peer solver; a test checks that Siconos reads dem2d's problem dumps.
 DEBS       := yade python3-numpy python3-scipy python3-pandas python3-matplotlib \
               python3-pytest python3-tqdm python3-siconos python3-dask python3-distributed \
-              cmake g++ make \
+              python3-vtk9 python3-hypothesis chromium cmake g++ make \
               libtomlplusplus-dev libgtest-dev libeigen3-dev libglpk-dev
 
 export PYTHON
 
-.PHONY: all deps build run test ctest pytest report verify bench regold docs packing clean \
+.PHONY: all deps build run test ctest pytest report verify bench regold docs packing clean fuzz \
         convergence sensitivity
 
 all: build
@@ -51,6 +51,19 @@ verify: build
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	$(PYTHON) -m pytest tests -q
+
+# libFuzzer + AddressSanitizer on the scene and grains loaders (FUZZ_SECONDS, default 10
+# minutes); new inputs go to $(BUILD)-fuzz/corpus, the seeds are reference_solver/fuzz/corpus.
+FUZZ_DEBS    := clang libclang-rt-14-dev
+FUZZ_SECONDS ?= 600
+fuzz: deps
+	$(call install_missing,$(FUZZ_DEBS))
+	@cmake -S reference_solver -B $(BUILD)-fuzz -DCMAKE_BUILD_TYPE=Release \
+	  -DCMAKE_CXX_COMPILER=clang++ -DDEM2D_FUZZ=ON >/dev/null
+	@cmake --build $(BUILD)-fuzz --target fuzz_loaders -j $(JOBS)
+	@mkdir -p $(BUILD)-fuzz/corpus
+	$(BUILD)-fuzz/fuzz_loaders -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	  -print_final_stats=1 $(BUILD)-fuzz/corpus reference_solver/fuzz/corpus
 
 bench: build
 	$(PYTHON) -m comparison bench --mode $(BENCH)
@@ -87,4 +100,4 @@ packing: build
 	  --seed $$s --out scenes/packings/oedometer80/seed$$s.grains.csv || exit 1; done
 
 clean:
-	rm -rf results reports bench $(BUILD)
+	rm -rf results reports bench $(BUILD) $(BUILD)-fuzz

@@ -12,7 +12,17 @@ def cmd_run(a):
     if why:
         print(f"engine {eng.name}: {why}", file=sys.stderr)
         return 1
-    return eng.run(a.scene, a.out, a.set).returncode
+    from .progress import RunProgress
+    from .scene import load_scene
+    try:
+        s = load_scene(a.scene, a.set)
+        progress = RunProgress(a.out, s["duration"], s["output_interval"], eng.name)
+    except SceneError:
+        progress = None                       # the engine says why, with exit 2
+    try:
+        return eng.run(a.scene, a.out, a.set, progress=progress).returncode
+    except KeyboardInterrupt:                 # the engine has left DIR.partial by now
+        return 130
 
 
 def cmd_check(a):
@@ -77,6 +87,11 @@ def cmd_convergence(a):
 def cmd_sensitivity(a):
     from . import sensitivity
     return sensitivity.main(mode=a.mode, jobs=a.jobs)
+
+
+def cmd_vtk(a):
+    from . import vtk_export
+    return vtk_export.main(a.run_dir, a.out)
 
 
 def cmd_bench(a):
@@ -163,6 +178,11 @@ def parser():
     p.add_argument("--mode", choices=["quick", "full"], default="quick")
     p.add_argument("--jobs", type=int, default=2)
     p.set_defaults(func=cmd_sensitivity)
+    p = sub.add_parser("vtk", help="a run's snapshots as VTK PolyData (.vtp) and a .pvd "
+                       "time series for ParaView")
+    p.add_argument("run_dir")
+    p.add_argument("--out", help="folder of the files (default RUN_DIR/vtk)")
+    p.set_defaults(func=cmd_vtk)
     p = sub.add_parser("docs", help="regenerate scenes/README.md's key table")
     p.add_argument("--check", action="store_true", help="only report whether it is stale")
     p.set_defaults(func=cmd_docs)

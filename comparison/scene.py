@@ -7,6 +7,8 @@ table groups, cross-key bounds, grains file, grain geometry.
 """
 import hashlib
 import math
+import os
+import stat
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -52,8 +54,22 @@ def _is_number(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _finite(v):
+    try:
+        return math.isfinite(v)
+    except OverflowError:            # an integer beyond the double range
+        return False
+
+
+def _big_int(v):
+    """An integer literal dem2d's TOML reader cannot hold (beyond 64 bits)."""
+    return isinstance(v, int) and not isinstance(v, bool) and not -2**63 <= v < 2**63
+
+
 def _check_type(key, value, err):
     t = key.type
+    if _big_int(value) or isinstance(value, list) and any(_big_int(x) for x in value):
+        raise err(key.path, f"expected integers between -2^63 and 2^63-1, got {value}")
     ok = {"string": isinstance(value, str),
           "boolean": isinstance(value, bool),
           "integer": isinstance(value, int) and not isinstance(value, bool),
@@ -64,9 +80,9 @@ def _check_type(key, value, err):
             bad = next(x for x in value if not _is_number(x))
             raise err(key.path, f"expected an array of numbers, got an item {show(bad)}")
         raise err(key.path, f"expected {TYPE_NAMES[t]}, got {show(value)}")
-    if t == "number" and not math.isfinite(value):
+    if t == "number" and not _finite(value):
         raise err(key.path, f"expected a finite number, got {show(value)}")
-    if t == "number-array" and not all(math.isfinite(x) for x in value):
+    if t == "number-array" and not all(_finite(x) for x in value):
         raise err(key.path, "expected finite numbers")
 
 
@@ -163,6 +179,49 @@ def when_text(when):
     return f"{when['key']} = {show(when['equals'])}"
 
 
+def _check_limits(values, rules, err):
+    """The scene's name is one safe file-name component; the history has a bounded size."""
+    name, allowed = values.get("name"), set(rules["name_characters"])
+    if isinstance(name, str) and (not name or name[0] == "." or not set(name) <= allowed
+                                  or len(name) > rules["name_max_length"]):
+        raise err("name", f"expected at most {rules['name_max_length']} letters, digits, "
+                  f'".", "_" or "-", not starting with ".", got {show(name)}')
+    snaps = values.get("snapshot_times") or []
+    for i in range(1, len(snaps)):
+        if f"{snaps[i]:.6f}" == f"{snaps[i - 1]:.6f}":
+            raise err("snapshot_times", f"item {i}: expected a time whose file name (%.6f) "
+                      f"differs from item {i - 1}'s, got {show(snaps[i])} (both "
+                      f"{snaps[i]:.6f})")
+    if "duration" in values and "output_interval" in values:
+        rows = math.floor(values["duration"] / values["output_interval"] + 1e-9) + 1.0 \
+            if values["duration"] / values["output_interval"] < 1e300 else math.inf
+        if rows > rules["max_history_rows"]:
+            raise err("output_interval", f"expected at most {rules['max_history_rows']} history "
+                      f"rows (floor(duration/output_interval) + 1), got {show(float(rows))}")
+
+
+def _grains_path(scene_path, text, err):
+    """grains.file: a .csv, relative to the scene without '..' segments, or absolute."""
+    if not text.endswith(".csv"):
+        raise err("grains.file", f"expected a path ending in .csv, got {show(text)}")
+    p = Path(text)
+    if not p.is_absolute() and ".." in p.parts:
+        raise err("grains.file", f"expected a path inside the scene's folder (no \"..\") or "
+                  f"an absolute one, got {show(text)}")
+    return scene_path.parent / p
+
+
+def _read_scene_bytes(path):
+    """The file's bytes; only a regular file (a FIFO would hang, /dev/zero never end)."""
+    try:
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode) and not stat.S_ISDIR(st.st_mode):
+            raise SceneError(path, None, "cannot read scene file (not a regular file)")
+        return path.read_bytes()
+    except OSError as e:
+        raise SceneError(path, None, f"cannot read scene file ({e.strerror})")
+
+
 def validate_raw(raw, file, origins=(), schema=None):
     """Validates a parsed scene dict; returns (values, present_tables, warnings)."""
     schema = schema or sch.load()
@@ -224,6 +283,7 @@ def validate_raw(raw, file, origins=(), schema=None):
             raise err(f"{t.path}.{other}", f"expected {lengths[first]} numbers like "
                       f"{first}, got {lengths[other]}")
 
+    _check_limits(values, schema.rules, err)
     for key in schema.keys.values():
         if key.path not in values:
             continue
@@ -248,20 +308,20 @@ def load_scene(path, sets=(), schema=None):
     """Reads, overrides and validates a scene; raises SceneError on bad input."""
     path = Path(path)
     schema = schema or sch.load()
+    data = _read_scene_bytes(path)
     try:
-        data = path.read_bytes()
-    except OSError as e:
-        raise SceneError(path, None, f"cannot read scene file ({e.strerror})")
-    try:
-        raw = tomllib.loads(data.decode("utf-8"))
+        raw = tomllib.loads(data.decode("utf-8-sig"))     # a leading BOM, as dem2d's reader
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise SceneError(path, None, f"invalid TOML: {e}")
+    except RecursionError:
+        raise SceneError(path, None, "invalid TOML: nested too deeply") from None
     origins = ov.apply(raw, sets, path)
     values, present, warnings = validate_raw(raw, path, origins, schema)
 
     grains_file = grains_sha = None
     if "grains.file" in values:
-        grains_file = path.parent / values["grains.file"]
+        grains_file = _grains_path(path, values["grains.file"],
+                                   lambda k, m: SceneError(path, k, m, origins.get(k)))
         if not grains_file.is_file():
             raise SceneError(path, "grains.file", f"no such file {show(str(grains_file))}",
                              origins.get("grains.file"))
