@@ -25,7 +25,7 @@ int usage() {
   std::cerr <<
       "usage: dem2d run SCENE.toml --out DIR [--set key.path=value ...] [--dump-problem STEP[,STEP...] DIR]\n"
       "       dem2d check SCENE.toml [--set key.path=value ...]\n"
-      "       dem2d pack --n N --radius R [--radius-max R2] --width W --seed S --out GRAINS.csv\n"
+      "       dem2d pack --n N --radius R [--radius-max R2 | --radii FILE] --width W --seed S --out GRAINS.csv\n"
       "                  [--density --friction --thickness --gravity --fraction --dt --tolerance\n"
       "                   --max-iterations --rest-speed --rest-steps --max-time --scene-out S.toml --quiet]\n"
       "       dem2d tile GRAINS.csv --copies K --width W --out OUT.csv [--scene-out S.toml]\n"

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <numeric>
 #include <stdexcept>
@@ -144,10 +145,14 @@ PackResult make_packing(const PackOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   if (o.n < 1) throw std::invalid_argument("--n must be >= 1");
   if (!(o.radius > 0) || !(o.width > 2 * o.radius)) throw std::invalid_argument("bad --radius/--width");
+  if (!o.radii.empty() && static_cast<long>(o.radii.size()) != o.n)
+    throw std::invalid_argument("--n and --radii disagree");
   PackResult res;
   Rng rng(o.seed);
   std::vector<double> r(o.n, o.radius);
-  if (o.radius_max > o.radius)
+  if (!o.radii.empty())
+    r = o.radii;
+  else if (o.radius_max > o.radius)
     for (auto& v : r) v = rng.uniform(o.radius, o.radius_max);
   double area = 0;
   for (double v : r) area += M_PI * v * v;
@@ -329,6 +334,33 @@ void write_scene(const PackOptions& o, const PackResult& res) {
 
 }  // namespace
 
+namespace {
+// One radius per line; '#' lines, blank lines and a non-numeric header are skipped.
+std::vector<double> read_radii(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(path + ": cannot read the radii");
+  std::vector<double> r;
+  std::string line;
+  bool first = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(line, &used);
+    } catch (const std::exception&) {
+      if (first) { first = false; continue; }
+      throw std::invalid_argument(path + ": not a radius: " + line);
+    }
+    first = false;
+    if (!(v > 0)) throw std::invalid_argument(path + ": radius must be > 0: " + line);
+    r.push_back(v);
+  }
+  if (r.empty()) throw std::invalid_argument(path + ": no radii");
+  return r;
+}
+}  // namespace
+
 int pack_command(const std::vector<std::string>& a) {
   PackOptions o;
   std::string cmdline = "dem2d pack";
@@ -357,11 +389,17 @@ int pack_command(const std::vector<std::string>& a) {
       else if (x == "--max-time") o.max_time = std::stod(val());
       else if (x == "--out") o.out = val();
       else if (x == "--scene-out") o.scene_out = val();
+      else if (x == "--radii") o.radii = read_radii(val());
       else if (x == "--quiet") o.quiet = true;
       else throw std::invalid_argument("unknown option " + x);
       if (x != "--out" && x != "--scene-out" && x != "--quiet") cmdline += " " + x + " " + a[k];
     }
     if (o.out.empty()) throw std::invalid_argument("--out FILE is required");
+    if (!o.radii.empty()) {
+      o.n = static_cast<long>(o.radii.size());
+      o.radius = *std::min_element(o.radii.begin(), o.radii.end());
+      o.radius_max = *std::max_element(o.radii.begin(), o.radii.end());
+    }
     PackResult res = make_packing(o);
     write_packing(o, res, cmdline + " --out " + o.out);
     if (!o.scene_out.empty()) write_scene(o, res);

@@ -12,6 +12,9 @@ namespace dem2d {
 struct PackOptions {
   long n = 32;
   double radius = 0.005, radius_max = 0;  // radius_max > radius: uniform polydispersity
+  // --radii FILE: the radii themselves (one per line, '#' comments, an optional
+  // header line), in the order they are placed; n is their count. Any grading.
+  std::vector<double> radii;
   double width = 0.045, density = 1000, friction = 0.2, thickness = 0.01;
   double gravity = 9.81;
   std::uint64_t seed = 1;
