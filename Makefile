@@ -17,7 +17,7 @@ DEBS       := yade python3-numpy python3-scipy python3-pandas python3-matplotlib
 export PYTHON
 
 .PHONY: all deps build run test ctest pytest report verify bench regold docs packing clean \
-        convergence sensitivity
+        convergence sensitivity granulometry granulometry-packings
 
 all: build
 
@@ -83,6 +83,19 @@ packing: build
 	mkdir -p scenes/packings/oedometer80
 	for s in 1 2 3 4 5; do $(PACK) --n 80 --radius 0.004 --radius-max 0.006 --width 0.09 \
 	  --seed $$s --out scenes/packings/oedometer80/seed$$s.grains.csv || exit 1; done
+
+# The granulometry families' packings (comparison/granulometry/families.py: mono, bi,
+# uniform, powerlaw; 80 grains, seeds 1-5, settled by `dem2d pack --radii`) and their
+# scenes scenes/granulometry/<family>.toml. Existing packings are kept (FORCE=1 redoes them).
+granulometry-packings: build
+	$(PYTHON) -m comparison granulometry pack --jobs $(JOBS) $(if $(FORCE),--force)
+
+# The granulometry study (issue 12): family x seed x engine on Dask, statistics and
+# reports/granulometry/index.html. STUDY=quick (2 seeds, 12 ms) or full (5 seeds, 20 ms);
+# DASK_SCHEDULER=tcp://host:8786 sends the runs to an existing cluster.
+STUDY ?= full
+granulometry: build
+	$(PYTHON) -m comparison granulometry run --mode $(STUDY) --jobs $(JOBS)
 
 clean:
 	rm -rf results reports bench $(BUILD)

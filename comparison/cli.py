@@ -79,6 +79,12 @@ def cmd_sensitivity(a):
     return sensitivity.main(mode=a.mode, jobs=a.jobs)
 
 
+def cmd_granulometry(a):
+    from .granulometry import study
+    return study.main(action=a.action, mode=a.mode, jobs=a.jobs, scheduler=a.scheduler,
+                      engines=a.engine, force=a.force, runs=a.run)
+
+
 def cmd_bench(a):
     from . import bench
     return bench.main(mode=a.mode, only=a.only, out=a.out)
@@ -159,6 +165,23 @@ def parser():
     p.add_argument("--mode", choices=["quick", "full"], default="quick")
     p.add_argument("--jobs", type=int, default=2)
     p.set_defaults(func=cmd_sensitivity)
+    p = sub.add_parser("granulometry", help="the granulometry study: families x seeds x "
+                       "engines, statistics, reports/granulometry/index.html (README)")
+    p.add_argument("action", nargs="?", choices=["run", "pack", "report", "stats"],
+                   default="run", help="run: sweep then report (default); pack: make the "
+                   "families' packings and scenes; report: the page from the runs in results/; "
+                   "stats: the statistics of the --run folders only")
+    p.add_argument("--mode", choices=["quick", "full"], default="full",
+                   help="quick: 2 seeds, 12 ms; full: 5 seeds, 20 ms")
+    p.add_argument("--jobs", type=int, default=2, help="LocalCluster workers (default 2)")
+    p.add_argument("--scheduler", help="Dask scheduler address (default: $DASK_SCHEDULER, "
+                   "else a LocalCluster of --jobs workers)")
+    p.add_argument("--engine", action="append", choices=sorted(engines.REGISTRY),
+                   help="only this engine (repeatable; default: every available one)")
+    p.add_argument("--force", action="store_true", help="pack: redo existing packings")
+    p.add_argument("--run", action="append", default=[], metavar="DIR",
+                   help="stats: a run folder in run output v1 (repeatable)")
+    p.set_defaults(func=cmd_granulometry)
     p = sub.add_parser("docs", help="regenerate scenes/README.md's key table")
     p.add_argument("--check", action="store_true", help="only report whether it is stale")
     p.set_defaults(func=cmd_docs)

@@ -9,7 +9,9 @@ Janssen (1895) in 2D, for a column of width W and height H between two walls of 
 σ(z) = σ_∞ + (σ_p − σ_∞) e^(−z/λ), λ = W / (2 K μ_w), σ_∞ = ρ_b g λ; so
 floor / piston = e^(−H/λ) + (M g λ / (H F_p)) (1 − e^(−H/λ)) with M the grains' mass
 (history `mass`) and F_p the piston force. `janssen_ratio` evaluates it at each row with
-K = that row's k0_wall (the measured K0) and H = piston_y.
+K = that row's k0_wall (the measured K0) and H = piston_y. Rows whose piston stress is
+below 10 % of the run's largest (quantities.LOADED) have no ratio (NaN): between load
+drops the ratios of near-zero forces are noise.
 """
 import math
 
@@ -34,6 +36,11 @@ def curves(rd):
     c["janssen_ratio"] = janssen_ratio(rd.width, h["piston_y"].to_numpy(float),
                                        c["k0_wall"].to_numpy(float), rd.wall_friction,
                                        Mg, h["piston_force"].to_numpy(float))
+    ps = c["piston_stress"].to_numpy(float)
+    pmax = np.nanmax(ps) if np.isfinite(ps).any() else math.nan
+    unloaded = ~(np.isfinite(ps) & (ps >= quantities.LOADED * pmax))
+    for col in ("floor_ratio", "k0_wall", "k0_rev", "janssen_ratio"):
+        c.loc[unloaded, col] = np.nan
     return c[["time", "displacement", "piston_stress", "floor_ratio", "k0_wall", "k0_rev",
               "janssen_ratio"]]
 

@@ -1,0 +1,171 @@
+"""`python3 -m comparison granulometry [run|pack|report|stats]`: the sweep and the page.
+
+run     (family x seed x engine) through the one Dask runner (comparison/runner.py: a
+        LocalCluster of --jobs workers, or DASK_SCHEDULER / --scheduler), reusing finished
+        runs, one row per task in results/granulometry/<mode>/tasks.csv (failures
+        included), then `report`.
+report  the statistics of every finished run (runstats.py) into
+        results/granulometry/<mode>/stats/*.csv, their means over the seeds, and
+        reports/granulometry/index.html with each figure's CSV beside it.
+stats   the statistics of the --run folders (any folder in run output v1) into
+        <folder>/../<name>.granulometry/ and a printed summary.
+pack    the families' packings and scenes (families.py).
+
+Modes: quick = 2 seeds, 12 ms (snapshots at 0, 4, 8, 12 ms); full = 5 seeds, the scene's
+20 ms (snapshots every 5 ms).
+"""
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from .. import engines as eng_mod, runner
+from ..paths import REPO
+from . import families, runstats
+
+MODES = {
+    "quick": {"seeds": (1, 2), "sets": ("duration=0.012",
+                                         "snapshot_times=[0.0, 0.004, 0.008, 0.012]")},
+    "full": {"seeds": families.SEEDS, "sets": ()},
+}
+TIMEOUT = 1800.0
+
+
+def results_dir(mode, root=REPO):
+    return root / "results" / "granulometry" / mode
+
+
+def tasks(mode, names, root=REPO, fams=None):
+    cfg = MODES[mode]
+    out = []
+    for f in fams or families.FAMILIES:
+        for s in cfg["seeds"]:
+            sets = (f"grains.file=../packings/{f}/seed{s}.grains.csv",) + tuple(cfg["sets"])
+            for n in names:
+                out.append(runner.Task(n, families.scene_path(f), sets,
+                                       results_dir(mode, root) / f / f"seed{s}" / n,
+                                       {"family": f, "seed": s, "engine": n, "mode": mode}))
+    return out
+
+
+def available(names=None):
+    avail = []
+    for n in names or list(eng_mod.REGISTRY):
+        why = eng_mod.get(n).unavailable()
+        if why:
+            print(f"granulometry: engine {n} unavailable: {why}", file=sys.stderr)
+        else:
+            avail.append(n)
+    return avail
+
+
+def task_table(results):
+    rows = []
+    for r in results:
+        rows.append({**r.task.tags, "run": str(r.task.out), "status": r.status,
+                     "returncode": r.returncode, "reused": r.reused,
+                     "seconds": round(r.seconds, 2), "message": r.message})
+    return pd.DataFrame(rows)
+
+
+def sweep(mode="quick", jobs=2, scheduler=None, engines=None, root=REPO, fams=None):
+    """Runs the sweep; returns (task table, wall seconds)."""
+    avail = available(engines)
+    if not avail:
+        raise SystemExit("granulometry: no engine available")
+    todo = tasks(mode, avail, root, fams)
+    missing = sorted({str(families.packing_path(t.tags["family"], t.tags["seed"]))
+                      for t in todo
+                      if not families.packing_path(t.tags["family"], t.tags["seed"]).is_file()})
+    if missing:
+        raise SystemExit("granulometry: packings missing (make granulometry-packings): "
+                         + ", ".join(missing))
+    print(f"granulometry ({mode}): {len(todo)} runs ({len(fams or families.FAMILIES)} families"
+          f" x {len(MODES[mode]['seeds'])} seeds x {len(avail)} engines), "
+          f"{'scheduler ' + (scheduler or '$DASK_SCHEDULER') if (scheduler or __import__('os').environ.get('DASK_SCHEDULER')) else f'LocalCluster of {jobs} workers'}")
+    t0 = time.perf_counter()
+    results = runner.run(todo, jobs=jobs, scheduler=scheduler, desc="granulometry",
+                         timeout=TIMEOUT)
+    wall = time.perf_counter() - t0
+    table = task_table(results)
+    out = results_dir(mode, root)
+    out.mkdir(parents=True, exist_ok=True)
+    prev = out / "tasks.csv"
+    table.to_csv(prev, index=False)
+    n_re = int(table["reused"].sum())
+    bad = table[~table["status"].isin(["ok"])]
+    print(f"granulometry: {len(table)} runs, {n_re} reused, {len(bad)} not ok, {wall:.1f} s")
+    for _, r in bad.iterrows():
+        print(f"  {r['family']} seed {r['seed']} {r['engine']}: {r['status']} {r['message']}",
+              file=sys.stderr)
+    return table, wall
+
+
+def collect(mode, root=REPO, table=None):
+    """Every finished run's statistics, tagged family / seed / engine: dict of frames."""
+    out = results_dir(mode, root)
+    if table is None:
+        p = out / "tasks.csv"
+        if not p.is_file():
+            raise SystemExit(f"granulometry report: {p} missing (run the sweep first)")
+        table = pd.read_csv(p)
+    parts = {}
+    for _, t in table.iterrows():
+        run = Path(t["run"])
+        if not (run / "run.json").is_file():
+            continue
+        try:
+            tabs = runstats.of_run(run)
+        except Exception as e:          # a malformed run: recorded, not dropped
+            table.loc[_, "message"] = f"statistics failed: {e}"
+            continue
+        for k, df in tabs.items():
+            df = df.copy()
+            df.insert(0, "engine", t["engine"]) if "engine" not in df else None
+            df.insert(0, "seed", t["seed"])
+            df.insert(0, "family", t["family"])
+            parts.setdefault(k, []).append(df)
+    stats = {k: pd.concat(v, ignore_index=True) for k, v in parts.items()}
+    sdir = out / "stats"
+    sdir.mkdir(parents=True, exist_ok=True)
+    for k, df in stats.items():
+        df.to_csv(sdir / f"{k}.csv", index=False)
+    return stats, table
+
+
+def main(action="run", mode="full", jobs=2, scheduler=None, engines=None, force=False,
+         runs=(), root=REPO):
+    if action == "pack":
+        families.make_all(jobs=jobs, force=force)
+        return 0
+    if action == "stats":
+        if not runs:
+            print("granulometry stats: give --run DIR (repeatable)", file=sys.stderr)
+            return 2
+        for r in runs:
+            r = Path(r)
+            tabs = runstats.of_run(r)
+            dest = r.parent / f"{r.name}.granulometry"
+            runstats.write(tabs, dest)
+            last = tabs["snapshots"].iloc[-1]
+            print(f"{r}: {tabs['summary'].iloc[0]['engine']}, last snapshot t = "
+                  f"{last['time']:.4g} s: beta_n {last['beta_n']:.3g}, alpha_n "
+                  f"{last['alpha_n']:.3g}, strong fraction {last['strong_fraction']:.3g}, "
+                  f"p share {last['p_share_strong']:.3g}, a {last['a_all']:.3g}, "
+                  f"D_frag {last['D_frag']:.3g}, Hardin Br {last['hardin_Br']:.3g}, "
+                  f"breakages {int(tabs['summary'].iloc[0]['breakages'])} -> {dest}")
+        return 0
+    table, wall = (None, None)
+    if action == "run":
+        table, wall = sweep(mode, jobs, scheduler, engines, root)
+    from . import report
+    stats, table = collect(mode, root, table)
+    path = report.build(stats, table, mode, root / "reports" / "granulometry",
+                        sweep_seconds=wall)
+    print(f"report: {path}")
+    # a run that finished flagged (unstable, not_converged) is charted; one that did not
+    # finish (failed, bad input, cancelled) makes the command fail
+    bad = table[~table["status"].isin(["ok", "unstable", "not_converged"])] if len(table) \
+        else table
+    return 1 if len(bad) else 0
