@@ -1,6 +1,7 @@
 """`/usr/bin/python3 -m comparison <command>`: one entry point for runs, diffs, reports, benches."""
 import argparse
 import sys
+from pathlib import Path
 
 from . import engines
 from .errors import SceneError
@@ -82,7 +83,8 @@ def cmd_sensitivity(a):
 def cmd_granulometry(a):
     from .granulometry import study
     return study.main(action=a.action, mode=a.mode, jobs=a.jobs, scheduler=a.scheduler,
-                      engines=a.engine, force=a.force, runs=a.run)
+                      engines=a.engine, force=a.force, runs=a.run,
+                      **({"root": Path(a.root).resolve()} if a.root else {}))
 
 
 def cmd_bench(a):
@@ -181,6 +183,7 @@ def parser():
     p.add_argument("--force", action="store_true", help="pack: redo existing packings")
     p.add_argument("--run", action="append", default=[], metavar="DIR",
                    help="stats: a run folder in run output v1 (repeatable)")
+    p.add_argument("--root", help="where results/ and reports/ go (default: the repository)")
     p.set_defaults(func=cmd_granulometry)
     p = sub.add_parser("docs", help="regenerate scenes/README.md's key table")
     p.add_argument("--check", action="store_true", help="only report whether it is stale")

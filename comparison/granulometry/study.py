@@ -85,8 +85,11 @@ def sweep(mode="quick", jobs=2, scheduler=None, engines=None, root=REPO, fams=No
           f" x {len(MODES[mode]['seeds'])} seeds x {len(avail)} engines), "
           f"{'scheduler ' + (scheduler or '$DASK_SCHEDULER') if (scheduler or __import__('os').environ.get('DASK_SCHEDULER')) else f'LocalCluster of {jobs} workers'}")
     t0 = time.perf_counter()
+    # --jobs 1 is a LocalCluster of one worker too (not the runner's in-process loop), so
+    # that 1 and 2 workers are timed alike; a lone task runs in this process
     results = runner.run(todo, jobs=jobs, scheduler=scheduler, desc="granulometry",
-                         timeout=TIMEOUT)
+                         timeout=TIMEOUT, local=True if len(todo) == 1 else None
+                         if jobs > 1 or scheduler else False)
     wall = time.perf_counter() - t0
     table = task_table(results)
     out = results_dir(mode, root)

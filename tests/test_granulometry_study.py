@@ -1,0 +1,35 @@
+"""The granulometry sweep end to end on one tiny reference run: tasks, reuse, the page."""
+import pandas as pd
+import pytest
+
+from comparison import engines
+from comparison.granulometry import families, study
+
+
+@pytest.fixture
+def tiny_mode(monkeypatch):
+    monkeypatch.setitem(study.MODES, "tiny", {
+        "seeds": (1,), "sets": ("duration=0.003", "snapshot_times=[0.0, 0.003]")})
+    return "tiny"
+
+
+@pytest.mark.skipif(engines.get("reference").unavailable() is not None,
+                    reason="dem2d not built")
+def test_sweep_reuses_and_writes_the_page(tmp_path, tiny_mode):
+    assert families.packing_path("mono", 1).is_file()
+    table, _ = study.sweep(tiny_mode, jobs=1, engines=["reference"], root=tmp_path,
+                           fams=["mono"])
+    assert list(table["status"]) == ["ok"] and not table["reused"].any()
+    run = tmp_path / "results" / "granulometry" / "tiny" / "mono" / "seed1" / "reference"
+    assert (run / "run.json").is_file() and (run / "task.json").is_file()
+    again, _ = study.sweep(tiny_mode, jobs=1, engines=["reference"], root=tmp_path,
+                           fams=["mono"])
+    assert again["reused"].all()
+    assert study.main("report", tiny_mode, root=tmp_path) == 0
+    page = (tmp_path / "reports" / "granulometry" / "index.html").read_text()
+    for h in ("1. How are the contact forces", "2. Which fragmentation", "3. What is the overall",
+              "What this shows", "force_pdf.csv", "contribution.csv"):
+        assert h in page
+    snaps = pd.read_csv(tmp_path / "results" / "granulometry" / "tiny" / "stats" / "snapshots.csv")
+    assert set(snaps["snapshot"]) == {0.0, 0.003}
+    assert snaps["contacts_n"].min() > 50
