@@ -7,7 +7,8 @@ normalised by <|ft|>). Fits, by maximum likelihood on the sample (no histogram b
 - above it, an exponential tail P(x) ∝ exp(−β x) for x > 1 (then x − 1 is exponential:
   β = 1 / mean(x − 1)).
 Radjai et al. (1996) and Løvoll et al. (1999) report α ≈ 0–0.3 and β ≈ 1.4–1.8 in dense 2D
-packings. The histogram (density of x on uniform bins) is for the figure.
+packings. The histogram (density of x on uniform bins) is for the figure. `pooled` fits a
+run's snapshots together (after t = 0, each normalised by its own mean).
 """
 import math
 
@@ -77,3 +78,19 @@ def of_snap(snap):
 def histograms_of_snap(snap):
     c = snap.grain_contacts
     return {"n": histogram(normalised(c["fn"])), "t": histogram(normalised(c["ft"]))}
+
+
+def pooled(samples, snapshots=None):
+    """The fits and the histogram of x pooled over the given snapshots of one run (each
+    snapshot normalised by its own mean first, as in `samples`): {component: (stats, hist)}.
+    A single snapshot of an 80-grain box has ~100 contacts; pooling a run's loaded
+    snapshots gives the fits a few hundred."""
+    out = {}
+    s = samples if snapshots is None else samples[samples["snapshot"].isin(list(snapshots))]
+    for comp in ("n", "t"):
+        x = s.loc[s["component"] == comp, "x"].to_numpy(float)
+        beta, nb = fit_tail(x)
+        alpha, na = fit_power(x)
+        out[comp] = ({"beta": beta, "alpha": alpha, "tail_count": nb, "below_count": na,
+                      "contacts": len(x)}, histogram(x))
+    return out

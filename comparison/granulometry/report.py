@@ -179,13 +179,32 @@ def _range(df, fams, engines, c):
 
 
 # --- the sections ------------------------------------------------------------------------------
+def pooled_forces(st):
+    """Per run: α, β of the snapshots after t = 0 pooled; and the pooled histograms' mean and
+    spread over seeds per (family, engine, component, bin)."""
+    from . import forces
+    rows, hists = [], []
+    centres = 0.5 * (forces.BINS[1:] + forces.BINS[:-1])
+    fs = st.get("force_samples")
+    if fs is None or not len(fs):
+        return pd.DataFrame(columns=["family", "seed", "engine"]), pd.DataFrame()
+    for (f, sd, e), g in fs.groupby(["family", "seed", "engine"], sort=False):
+        res = forces.pooled(g[g["snapshot"] > 0] if (g["snapshot"] > 0).any() else g)
+        r = {"family": f, "seed": sd, "engine": e}
+        for comp, (vals, h) in res.items():
+            r.update({f"pooled_{k}_{comp}": v for k, v in vals.items()})
+            hists.append(pd.DataFrame({"family": f, "seed": sd, "engine": e, "component": comp,
+                                       "x": centres, "density": h}))
+        rows.append(r)
+    h = pd.concat(hists, ignore_index=True)
+    return pd.DataFrame(rows), _agg(h, ["family", "engine", "component", "x"], ["density"])
+
+
 def section_forces(P, st, fams, engines):
     P.html("<h2>1. How are the contact forces distributed and organised?</h2>")
     snaps = _last_snapshot(st["snapshots"])
-    h = st["force_hist"]
-    h = h.merge(snaps[["family", "seed", "engine", "snapshot"]], on=["family", "seed", "engine",
-                                                                   "snapshot"])
-    agg = _agg(h, ["family", "engine", "component", "x"], ["density"])
+    pr, agg = pooled_forces(st)
+    snaps = snaps.merge(pr, on=["family", "seed", "engine"], how="left")
     fig, axes = _grid_panels(fams, ["n", "t"])
     for j, f in enumerate(fams):
         for e in engines:
@@ -199,7 +218,7 @@ def section_forces(P, st, fams, engines):
                 ax.plot(g["x"], np.where(m > 0, m, np.nan), "o-", ms=3, color=color(e), label=e)
                 ax.fill_between(g["x"], np.clip(m - s, 1e-4, None), m + s, color=color(e),
                                 alpha=0.2, lw=0)
-                beta = _val(snaps, f, e, f"beta_{comp}")
+                beta = _val(snaps, f, e, f"pooled_beta_{comp}")
                 if math.isfinite(beta):
                     xx = np.linspace(1, 5, 20)
                     y1 = np.interp(1.0, g["x"], m)
@@ -213,16 +232,19 @@ def section_forces(P, st, fams, engines):
             axes[i, j].axvline(1, color="#999", lw=0.5)
     axes[0, -1].legend(fontsize=7)
     fig.tight_layout()
-    P.figure("force_pdf", fig, agg, "Contact-force distributions at the last snapshot (grain–"
-             "grain contacts), mean ± sd over seeds per bin; dashed: the fitted tail exp(−β x).")
-    cols = [("beta_n", "β normal", ""), ("alpha_n", "α normal", ""),
-            ("beta_t", "β tangential", ""), ("alpha_t", "α tangential", ""),
+    P.figure("force_pdf", fig, agg, "Contact-force distributions (grain–grain contacts) of "
+             "each run's snapshots after t = 0 pooled (each normalised by its own mean), mean "
+             "± sd over seeds per bin; dashed: the fitted tail exp(−β x).")
+    cols = [("pooled_beta_n", "β normal", ""), ("pooled_alpha_n", "α normal", ""),
+            ("pooled_beta_t", "β tangential", ""), ("pooled_alpha_t", "α tangential", ""),
+            ("pooled_contacts_n", "contacts pooled", ""),
             ("strong_fraction", "strong fraction", "%"), ("p_share_strong", "p share strong", "%"),
             ("q_share_strong", "q share strong", "%"), ("a_strong", "a strong", ""),
             ("theta_a_strong", "θ_a strong (° from load)", ""), ("a_weak", "a weak", ""),
             ("theta_a_weak", "θ_a weak (° from load)", "")]
-    P.html("<p>At the last snapshot, mean ± sd over seeds (n seeds). α, β: maximum-likelihood "
-           "fits of x^−α on [0.05, 1] and exp(−β x) above 1 (x = f/⟨f⟩); strong network: "
+    P.html("<p>Mean ± sd over seeds (n seeds). α, β: maximum-likelihood fits of x^−α on "
+           "[0.05, 1] and exp(−β x) above 1 (x = f/⟨f⟩) on each run's snapshots after t = 0 "
+           "pooled; the network columns are at the last snapshot; strong network: "
            "fn > ⟨fn⟩; shares of the mean stress p and the deviator q (the weak network's "
            "deviator opposes the strong one's, so the strong share of q can exceed 100 %); "
            "a, θ_a: E(θ) = (1 + a cos 2(θ − θ_a))/2π, θ_a from the vertical load axis.</p>")
@@ -265,8 +287,8 @@ def section_forces(P, st, fams, engines):
     # what this shows
     txt = []
     for e in engines:
-        b = [(_val(snaps, f, e, "beta_n"), f) for f in fams]
-        a = [(_val(snaps, f, e, "alpha_n"), f) for f in fams]
+        b = [(_val(snaps, f, e, "pooled_beta_n"), f) for f in fams]
+        a = [(_val(snaps, f, e, "pooled_alpha_n"), f) for f in fams]
         sf = [(_val(snaps, f, e, "strong_fraction"), f) for f in fams]
         ps = [(_val(snaps, f, e, "p_share_strong"), f) for f in fams]
         b_ok = [v for v in b if math.isfinite(v[0])]
@@ -278,8 +300,8 @@ def section_forces(P, st, fams, engines):
             f"({min(b_ok)[1]}) to {max(b_ok)[0]:.2f} ({max(b_ok)[1]}) "
             + (f"— inside the 1.4–1.8 of dense 2D packings for {', '.join(inside)}"
                if inside else "— outside the 1.4–1.8 reported for dense 2D packings "
-               f"({'a wider' if max(b_ok)[0] < 1.4 else 'a narrower'} tail: few contacts "
-               "per snapshot in 80-grain boxes)")
+               f"({'a wider' if max(b_ok)[0] < 1.4 else 'a narrower'} tail than in those "
+               "packings, which were neither driven by a press nor broken)")
             + f"; α from {min(v for v in a if math.isfinite(v[0]))[0]:.2f} to "
             f"{max(v for v in a if math.isfinite(v[0]))[0]:.2f} (literature 0–0.3). "
             f"The strong network holds {min(sf)[0]:.0%}–{max(sf)[0]:.0%} of the contacts "

@@ -4,6 +4,8 @@
   snapshots     one row per snapshot: forces (α, β), networks, grading (D, Hardin), solid
                 fractions, mean coordination;
   force_hist    P(f/<f>) per snapshot, normal (n) and tangential (t), on forces.BINS;
+  force_samples x = f/<f> of every grain-grain contact per snapshot and component (the
+                page pools them over a run's loaded snapshots: forces.pooled);
   orientation   2π E(θ) per snapshot for all / strong / weak contacts;
   grading       F(d) per snapshot on a common logarithmic grid of d;
   breaks        one row per breakage (modes.breaks);
@@ -28,7 +30,7 @@ def of_run(path):
 
 
 def of_data(rd):
-    snaps, hist, orient, grad, contrib = [], [], [], [], []
+    snaps, hist, orient, grad, contrib, samples = [], [], [], [], [], []
     centres = 0.5 * (forces.BINS[1:] + forces.BINS[:-1])
     th = 0.5 * (networks.ORIENT_BINS[1:] + networks.ORIENT_BINS[:-1])
     for s in rd.snaps:
@@ -39,6 +41,10 @@ def of_data(rd):
         row.update(grading.of_snap(s, rd.initial, rd.min_radius))
         row.update(compaction.of_snap(s, rd))
         snaps.append(row)
+        gc = s.grain_contacts
+        for k, col in (("n", "fn"), ("t", "ft")):
+            samples.append(pd.DataFrame({"snapshot": s.requested, "component": k,
+                                         "x": forces.normalised(gc[col])}))
         for k, h in forces.histograms_of_snap(s).items():
             hist.append(pd.DataFrame({"snapshot": s.requested, "component": k, "x": centres,
                                       "density": h}))
@@ -59,7 +65,8 @@ def of_data(rd):
     summ.update(modes.summary(rd, b))
     summ.update(vault.summary(rd, cv))
     cat = lambda xs: pd.concat(xs, ignore_index=True) if xs else pd.DataFrame()
-    return {"snapshots": pd.DataFrame(snaps), "force_hist": cat(hist), "orientation":
+    return {"snapshots": pd.DataFrame(snaps), "force_hist": cat(hist),
+            "force_samples": cat(samples), "orientation":
             cat(orient), "grading": cat(grad), "breaks": b, "curves": cv,
             "contribution": cat(contrib), "summary": pd.DataFrame([summ])}
 
