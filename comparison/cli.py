@@ -83,7 +83,7 @@ def cmd_sensitivity(a):
 def cmd_granulometry(a):
     from .granulometry import study
     return study.main(action=a.action, mode=a.mode, jobs=a.jobs, scheduler=a.scheduler,
-                      engines=a.engine, force=a.force, runs=a.run,
+                      engines=a.engine, force=a.force, runs=a.run, reason=a.reason,
                       **({"root": Path(a.root).resolve()} if a.root else {}))
 
 
@@ -169,10 +169,11 @@ def parser():
     p.set_defaults(func=cmd_sensitivity)
     p = sub.add_parser("granulometry", help="the granulometry study: families x seeds x "
                        "engines, statistics, reports/granulometry/index.html (README)")
-    p.add_argument("action", nargs="?", choices=["run", "pack", "report", "stats"],
+    p.add_argument("action", nargs="?", choices=["run", "pack", "report", "stats", "regold"],
                    default="run", help="run: sweep then report (default); pack: make the "
                    "families' packings and scenes; report: the page from the runs in results/; "
-                   "stats: the statistics of the --run folders only")
+                   "stats: the statistics of the --run folders only; regold: rewrite the stored "
+                   "statistics tests/granulometry_golden/ (on purpose)")
     p.add_argument("--mode", choices=["quick", "full"], default="full",
                    help="quick: 2 seeds, 12 ms; full: 5 seeds, 20 ms")
     p.add_argument("--jobs", type=int, default=2, help="LocalCluster workers (default 2)")
@@ -184,6 +185,7 @@ def parser():
     p.add_argument("--run", action="append", default=[], metavar="DIR",
                    help="stats: a run folder in run output v1 (repeatable)")
     p.add_argument("--root", help="where results/ and reports/ go (default: the repository)")
+    p.add_argument("--reason", default="", help="regold: why the stored statistics change")
     p.set_defaults(func=cmd_granulometry)
     p = sub.add_parser("docs", help="regenerate scenes/README.md's key table")
     p.add_argument("--check", action="store_true", help="only report whether it is stale")

@@ -138,7 +138,11 @@ def collect(mode, root=REPO, table=None):
 
 
 def main(action="run", mode="full", jobs=2, scheduler=None, engines=None, force=False,
-         runs=(), root=REPO):
+         runs=(), root=REPO, reason=""):
+    if action == "regold":
+        from . import golden
+        print(f"written: {golden.regold(reason)}")
+        return 0
     if action == "pack":
         families.make_all(jobs=jobs, force=force)
         return 0
@@ -152,9 +156,13 @@ def main(action="run", mode="full", jobs=2, scheduler=None, engines=None, force=
             dest = r.parent / f"{r.name}.granulometry"
             runstats.write(tabs, dest)
             last = tabs["snapshots"].iloc[-1]
-            print(f"{r}: {tabs['summary'].iloc[0]['engine']}, last snapshot t = "
-                  f"{last['time']:.4g} s: beta_n {last['beta_n']:.3g}, alpha_n "
-                  f"{last['alpha_n']:.3g}, strong fraction {last['strong_fraction']:.3g}, "
+            from .forces import pooled
+            fs = tabs["force_samples"]
+            pf = pooled(fs[fs["snapshot"] > 0] if (fs["snapshot"] > 0).any() else fs)["n"][0]
+            print(f"{r}: {tabs['summary'].iloc[0]['engine']}: snapshots after t = 0 pooled: "
+                  f"beta_n {pf['beta']:.3g}, alpha_n {pf['alpha']:.3g} ({pf['contacts']} "
+                  f"contacts); last snapshot t = {last['time']:.4g} s: "
+                  f"strong fraction {last['strong_fraction']:.3g}, "
                   f"p share {last['p_share_strong']:.3g}, a {last['a_all']:.3g}, "
                   f"D_frag {last['D_frag']:.3g}, Hardin Br {last['hardin_Br']:.3g}, "
                   f"breakages {int(tabs['summary'].iloc[0]['breakages'])} -> {dest}")
