@@ -307,6 +307,14 @@ def section_forces(P, st, fams, engines):
             f"The strong network holds {min(sf)[0]:.0%}–{max(sf)[0]:.0%} of the contacts "
             f"(≈ 40 % in the literature) and carries {min(ps)[0]:.0%}–{max(ps)[0]:.0%} of "
             "the mean stress.")
+    if len(engines) > 1:
+        d = [(abs(_val(snaps, f, engines[0], "pooled_beta_n") - _val(snaps, f, engines[1],
+                                                                   "pooled_beta_n")), f)
+             for f in fams]
+        d = [v for v in d if math.isfinite(v[0])]
+        if d:
+            txt.append(f"The two engines' β differ by {min(d)[0]:.2f} ({min(d)[1]}) to "
+                       f"{max(d)[0]:.2f} ({max(d)[1]}).")
     ta = [(_val(snaps, f, e, "theta_a_strong"), f, e) for f in fams for e in engines]
     ta = [v for v in ta if math.isfinite(v[0])]
     if ta:
@@ -509,12 +517,19 @@ def section_behaviour(P, st, fams, engines):
         fr = [v for v in fr if math.isfinite(v[0])]
         if not fr:
             continue
-        dif = [abs(a[0] - b[0]) for a, b in zip(fr, jr) if math.isfinite(b[0])]
+        frd = dict((f, v) for v, f in fr)
+        dif = [frd[f] - v for v, f in jr if math.isfinite(v) and f in frd]
+        jok = [v for v, _ in jr if math.isfinite(v)]
         txt.append(f"In {e}, the floor receives {min(fr)[0]:.0%} ({min(fr)[1]}) to "
                    f"{max(fr)[0]:.0%} ({max(fr)[1]}) of the piston's force (median over the "
-                   "loaded rows): the walls carry the rest by friction"
-                   + (f"; Janssen's formula with the measured K0 is off by "
-                      f"{np.mean(dif):.2f} on average" if dif else "") + ".")
+                   "loaded rows; the grains' weight adds to the floor's share, the walls' friction "
+                   "takes from it)."
+                   + (f" Janssen's formula with the measured K0, which assumes the wall "
+                      f"friction fully mobilised, predicts {min(jok):.0%}–{max(jok):.0%}; the "
+                      f"measured ratio is {'above' if np.mean(dif) > 0 else 'below'} it by "
+                      f"{abs(np.mean(dif)):.2f} on average"
+                      + (" in every family: the walls' friction is not fully mobilised"
+                         if all(d > 0 for d in dif) else "") + "." if dif else ""))
         g = ca[(ca["engine"] == e) & (ca["kind"] == "generation") & (ca["group"] != "gen 0")]
         if len(g):
             fr_s = g.groupby("family")["stress_share_mean"].sum()

@@ -169,7 +169,14 @@ def main(action="run", mode="full", jobs=2, scheduler=None, engines=None, force=
         return 0
     table, wall = (None, None)
     if action == "run":
-        table, wall = sweep(mode, jobs, scheduler, engines, root)
+        try:
+            table, wall = sweep(mode, jobs, scheduler, engines, root)
+        except KeyboardInterrupt:
+            done = sum(1 for t in tasks(mode, available(engines), root)
+                       if (t.out / runner.TASK_FILE).is_file())
+            print(f"granulometry: interrupted; {done} finished runs are kept (the interrupted "
+                  "ones left only DIR.partial/); the same command resumes", file=sys.stderr)
+            return 130
     from . import report
     stats, table = collect(mode, root, table)
     path = report.build(stats, table, mode, root / "reports" / "granulometry",
