@@ -46,3 +46,25 @@ TEST(Pack, ReproducibleAtRestAndValid) {
   double over;
   EXPECT_FALSE(first_overlap(g.x, g.y, g.radius, 1e-12, i, j, over));
 }
+
+TEST(Pack, RadiiFileGivesThoseRadii) {
+  std::string d = temp_dir();
+  const std::string radii = write_file(d, "r.txt", "# two sizes\nradius\n0.006\n0.006\n0.003\n0.003\n"
+                                                 "0.003\n0.003\n0.003\n0.003\n");
+  const std::string out = d + "/p.csv";
+  ASSERT_EQ(pack_command({"--radii", radii, "--width", "0.03", "--seed", "2", "--out", out,
+                          "--quiet"}), 0);
+  GrainsCsv g = read_grains_csv(out);
+  ASSERT_EQ(g.x.size(), 8u);
+  int big = 0, small = 0;
+  for (double r : g.radius) {
+    big += std::abs(r - 0.006) < 1e-9;
+    small += std::abs(r - 0.003) < 1e-9;
+  }
+  EXPECT_EQ(big, 2);
+  EXPECT_EQ(small, 6);
+  EXPECT_EQ(pack_command({"--radii", d + "/missing.txt", "--width", "0.03", "--out", out,
+                          "--quiet"}), 2);
+  const std::string bad = write_file(d, "bad.txt", "radius\n0.003\n-1\n");
+  EXPECT_EQ(pack_command({"--radii", bad, "--width", "0.03", "--out", out, "--quiet"}), 2);
+}
