@@ -178,26 +178,37 @@ def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, lo
         local = len(todo) == 1 or jobs <= 1 and not (scheduler or os.environ.get("DASK_SCHEDULER"))
     bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=desc, unit="run",
                file=sys.stderr, disable=None, dynamic_ncols=True)
-    failed = 0
+    failed, slots, left = 0, 1, len(todo)
+
+    def status_line():
+        bar.set_postfix_str(f"running {min(slots, left)}, failed or flagged {failed}")
 
     def done(k, res):
-        nonlocal failed
+        nonlocal failed, left
         results[k] = res
         failed += res.status not in ("ok",)
+        left -= 1
         bar.update(1)
-        bar.set_postfix_str(f"failed or flagged {failed}")
+        status_line()
         if not bar.disable:
             return
         log(f"  {res.task.engine:9s} {res.task.out}: {res.status} ({res.seconds:.1f} s)")
 
     try:
         if local:
+            status_line()
             for k, t, ident in todo:
                 done(k, execute(t, ident, *_how(t), timeout))
         elif todo:
             from distributed import as_completed
             client, cluster = _client(jobs, scheduler)
             try:
+                try:        # what runs at once: the cluster's worker threads
+                    slots = max(1, sum(w.get("nthreads", 1) for w in
+                                       client.scheduler_info().get("workers", {}).values()))
+                except Exception:
+                    slots = max(1, jobs)
+                status_line()
                 futs = {client.submit(execute, t, ident, *_how(t), timeout,
                                       key=f"run-{k}-{t.engine}", pure=False): k
                         for k, t, ident in todo}
