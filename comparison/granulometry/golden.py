@@ -24,7 +24,7 @@ from . import families, forces, runstats
 
 CASE = "mono_seed1_reference_4ms"
 ENGINE = "reference"
-SETS = ("grains.file=../packings/mono/seed1.grains.csv", "duration=0.004",
+SETS = ("grains.file=packings/mono/seed1.grains.csv", "duration=0.004",
         "snapshot_times=[0.0, 0.002, 0.004]")
 FILE = REPO / "tests" / "granulometry_golden" / f"{CASE}.csv"
 REL, ABS = 1e-6, 1e-9

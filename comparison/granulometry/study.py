@@ -41,7 +41,7 @@ def tasks(mode, names, root=REPO, fams=None):
     out = []
     for f in fams or families.FAMILIES:
         for s in cfg["seeds"]:
-            sets = (f"grains.file=../packings/{f}/seed{s}.grains.csv",) + tuple(cfg["sets"])
+            sets = (f"grains.file=packings/{f}/seed{s}.grains.csv",) + tuple(cfg["sets"])
             for n in names:
                 out.append(runner.Task(n, families.scene_path(f), sets,
                                        results_dir(mode, root) / f / f"seed{s}" / n,

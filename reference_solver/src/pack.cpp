@@ -161,14 +161,19 @@ PackResult make_packing(const PackOptions& o) {
   while (!rsa(o, rng, r, height, x, y)) height *= 1.1;  // too dense for RSA: a taller box
   res.loose_height = height;
 
-  // Settle: a world without piston and without breakage.
-  World w;
-  w.width = o.width;
-  w.thickness = o.thickness;
-  w.gx = 0;
-  w.gy = -o.gravity;
-  w.mu = w.wall_mu = o.friction;
-  for (long k = 0; k < o.n; ++k) w.add_grain(k, -1, 0, x[k], y[k], r[k], o.density, 0, 0, 0);
+  // The box with the grains at (x, y), at rest, without breakage; bodies not finished.
+  auto box = [&]() {
+    World w;
+    w.width = o.width;
+    w.thickness = o.thickness;
+    w.gx = 0;
+    w.gy = -o.gravity;
+    w.mu = w.wall_mu = o.friction;
+    for (long k = 0; k < o.n; ++k) w.add_grain(k, -1, 0, x[k], y[k], r[k], o.density, 0, 0, 0);
+    return w;
+  };
+  // Settle: without piston.
+  World w = box();
   w.finish_bodies();
   Parameters p;
   p.step.dt = o.dt;
@@ -205,17 +210,9 @@ PackResult make_packing(const PackOptions& o) {
   if (o.seat_pressure > 0) {
     // Seat it as a test rig does before loading: a pressure piston on the top grain at
     // seat_pressure until at rest, then lifted off (rigid grains keep no elastic energy).
-    World s;
-    s.width = o.width;
-    s.thickness = o.thickness;
-    s.gx = 0;
-    s.gy = -o.gravity;
-    s.mu = s.wall_mu = o.friction;
+    World s = box();
     double top = 0;
-    for (long k = 0; k < o.n; ++k) {
-      s.add_grain(k, -1, 0, x[k], y[k], r[k], o.density, 0, 0, 0);
-      top = std::max(top, y[k] + r[k]);
-    }
+    for (long k = 0; k < o.n; ++k) top = std::max(top, y[k] + r[k]);
     s.has_piston = true;
     s.pressure_piston = true;
     s.piston_y = top;
