@@ -143,3 +143,15 @@ def test_wall_friction_sets_the_slide_on_a_tilted_floor(tmp_path, law, mu_w):
     else:                                                    # rolls
         assert a == pytest.approx(2.0 / 3.0 * g * math.sin(th), rel=0.01)
     assert r.meta["parameters"]["wall_friction"] == mu
+
+
+@pytest.mark.parametrize("law", ["viscoelastic", "cundall-strack", "mindlin"])
+def test_wall_friction_with_grain_grain_contacts(tmp_path, law):
+    # Two grains stacked on the floor: a grain-grain and a grain-wall pair. The frictAngle
+    # MatchMaker once named only the grain-wall pair, and YADE aborted on the first
+    # grain-grain contact ("no match for (0,0)").
+    text = PRESS.format(duration=0.002, y0=0.03).replace(
+        "x = [0.01]\ny = [0.005]\nradius = [0.005]", "x = [0.01, 0.01]\ny = [0.005, 0.015]\n"
+        "radius = [0.005, 0.005]").replace("friction = 0.2", "friction = 0.2\nwall_friction = 0.4")
+    r = run(tmp_path, f"two_{law}", text, f"engine.yade.law={law}")
+    assert r.status == "ok" and len(r.history) == 21 and r.history.contacts.max() == 2

@@ -132,8 +132,12 @@ class Law:
             if self.en < 1.0:
                 ip2.en = w.MatchMaker(algo="val", val=self.en)
         if self.wall_friction is not None and grain_mat is not None:
+            # every pair named: YADE 2023.02a's ViscElMat Ip2 gives the MatchMaker no
+            # material values to fall back on (grain-grain pairs aborted the run)
+            g, wf = math.atan(self.friction), math.atan(self.wall_friction)
             ip2.frictAngle = w.MatchMaker(
-                matches=((grain_mat, wall_mat, math.atan(self.wall_friction)),), algo="min")
+                matches=((grain_mat, grain_mat, g), (grain_mat, wall_mat, wf),
+                         (wall_mat, wall_mat, wf)), algo="min")
         return ip2, law2
 
     # --- stiffness and damping of the oscillators ----------------------------------------
