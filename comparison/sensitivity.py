@@ -149,7 +149,11 @@ def summarise(df):
 
 
 def _pct(v):
-    return "—" if not isinstance(v, float) or not math.isfinite(v) else f"{100 * v:+.0f} %"
+    if not isinstance(v, float) or not math.isfinite(v):
+        return "—"
+    if abs(v) > 10:                     # e.g. a jammed kinematic piston's force
+        return f"> {'+' if v > 0 else '−'}1000 %"
+    return f"{100 * v:+.0f} %"
 
 
 def markdown(summ):
