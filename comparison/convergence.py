@@ -43,6 +43,13 @@ YOUNG = (1e9, 1e10, 1e11)
 # inelastic (e = 0); ViscElMat's en -> 0 tends to critical damping, and 0.01 is the
 # smallest value measured stable here (FACTS) with dt_safety 0.4
 STIFF_EN = 0.01
+# the stiffness table's columns: ensemble quantities (quantities.scalars), then the curves'
+STIFF_COLUMNS = (("first_break_time", "first break time"),
+                 ("first_break_stress", "stress at first break"),
+                 ("final_rev_syy", "final REV σyy"), ("k0_rev", "K0 REV"),
+                 ("k0_wall", "K0 walls"), ("floor_ratio", "floor/piston"),
+                 ("breakages", "breakages"),
+                 ("pre_break_piston_l2", "pre-break piston stress (L2)"))
 # s simulated to find the first breakage, which sets the dt levels' window (the whole run
 # of the pressure twin at the default tolerance takes most of an hour)
 PROBE = 0.012
@@ -229,8 +236,7 @@ def stiffness_table(scene_path="scenes/oedometer80.toml", young=YOUNG, jobs=2, o
         ref = df[df["young"].isna()]
         yd = df[df["young"] == E]
         row["yade_status"] = ",".join(sorted(set(yd["status"])))
-        for q in ("first_break_time", "first_break_stress", "final_rev_syy", "k0_rev",
-                  "k0_wall", "floor_ratio", "breakages"):
+        for q, _ in STIFF_COLUMNS[:-1]:                 # the last is the curves' L2
             a = ref[q].astype(float).mean() if q in ref else float("nan")
             b = yd[q].astype(float).mean() if q in yd else float("nan")
             row[q] = (b - a) / abs(a) if a and math.isfinite(a) else float("nan")
@@ -294,15 +300,11 @@ def dt_markdown(df, verdict):
 
 
 def stiffness_markdown(res):
-    cols = ("first_break_time", "first_break_stress", "final_rev_syy", "k0_rev", "k0_wall",
-            "floor_ratio", "breakages", "pre_break_piston_l2")
-    names = ("first break time", "stress at first break", "final REV σyy", "K0 REV",
-             "K0 walls", "floor/piston", "breakages", "pre-break piston stress (L2)")
-    lines = ["| YADE young (Pa) | status | " + " | ".join(names) + " |",
-             "|---|---|" + "---|" * len(cols)]
+    lines = ["| YADE young (Pa) | status | " + " | ".join(n for _, n in STIFF_COLUMNS) + " |",
+             "|---|---|" + "---|" * len(STIFF_COLUMNS)]
     for _, r in res.iterrows():
         lines.append(f"| {r['young']:.0e} | {r['yade_status']} | "
-                     + " | ".join(_pct(r.get(c)) for c in cols) + " |")
+                     + " | ".join(_pct(r.get(c)) for c, _ in STIFF_COLUMNS) + " |")
     return "\n".join(lines)
 
 

@@ -11,12 +11,10 @@ thread, the coloured order on 1 and 2 threads. Memory: the process's peak RSS (V
 grain. Every figure is the median of `plan.kernel_repeats` runs, taken in rounds (all
 variants once, then again) so that a load change hits every variant alike.
 """
-import json
 import math
 import statistics
 
-from ..paths import DEM2D
-from .timing import run_process
+from .scaling import _bench_step
 
 RADIUS = 0.005
 SWEEPS = 50
@@ -62,16 +60,10 @@ def lattice(n, where):
 
 
 def _one(scene, steps, warmup, sets, timeout):
-    argv = [str(DEM2D), "bench-step", str(scene), "--steps", str(steps), "--warmup",
-            str(warmup), "--sweeps", str(SWEEPS)]
-    for s in sets:
-        argv += ["--set", s]
-    rc, wall, rss, out, err = run_process(argv, timeout=timeout)
-    if rc != 0:
-        return {"error": f"exit {rc}: {err.strip()[-200:]}"}
-    d = json.loads(out[out.index("{"):])
-    d["process_rss_kb"] = rss
-    return d
+    try:
+        return _bench_step(scene, steps, warmup, sweeps=SWEEPS, sets=sets, timeout=timeout)
+    except RuntimeError as e:               # one failed size or variant must not lose the rest
+        return {"error": str(e)}
 
 
 def run(ctx):
