@@ -15,6 +15,8 @@ add_compile_options(-Wall -Wextra)
 
 find_package(tomlplusplus REQUIRED)   # Debian libtomlplusplus-dev (compiled library)
 find_package(GTest REQUIRED)          # Debian libgtest-dev
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # Debian libssl-dev: run.json's SHA-256
+find_package(nlohmann_json 3 REQUIRED)  # Debian nlohmann-json3-dev: run.json
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # Debian libeigen3-dev: sparse LU of Newton's step
 # GLPK (Debian libglpk-dev) has no CMake config: the LP of the infeasibility certificate.
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
@@ -43,7 +45,8 @@ file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 add_library(dem2d_core STATIC ${CORE_SOURCES} ${SCHEMA_CPP})
 target_include_directories(dem2d_core PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(dem2d_core PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen)
+target_link_libraries(dem2d_core PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen
+                      nlohmann_json::nlohmann_json OpenSSL::Crypto)
 target_include_directories(dem2d_core PRIVATE ${GLPK_INCLUDE_DIR})
 target_link_libraries(dem2d_core PRIVATE ${GLPK_LIBRARY})
 
@@ -79,12 +82,11 @@ file(GLOB FUZZ_CORPUS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/
 add_test(NAME fuzz.replay_corpus COMMAND fuzz_replay ${FUZZ_CORPUS})
 option(DEM2D_FUZZ "build the libFuzzer target fuzz_loaders (needs clang)" OFF)
 if(DEM2D_FUZZ)
-  set(LOADER_SOURCES scene.cpp grains_csv.cpp schema.cpp value.cpp pyfmt.cpp sha256.cpp
-      posix_path.cpp)
+  set(LOADER_SOURCES scene.cpp grains_csv.cpp schema.cpp value.cpp pyfmt.cpp sha256.cpp)
   list(TRANSFORM LOADER_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/)
   add_executable(fuzz_loaders fuzz/fuzz_loaders.cpp ${LOADER_SOURCES} ${SCHEMA_CPP})
   target_include_directories(fuzz_loaders PRIVATE src ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_compile_options(fuzz_loaders PRIVATE -g -fsanitize=fuzzer,address)
   target_link_options(fuzz_loaders PRIVATE -fsanitize=fuzzer,address)
-  target_link_libraries(fuzz_loaders PRIVATE tomlplusplus::tomlplusplus)
+  target_link_libraries(fuzz_loaders PRIVATE tomlplusplus::tomlplusplus OpenSSL::Crypto)
 endif()

@@ -131,16 +131,16 @@ void write_fc2d(const std::string& path, const World& w, const ContactTable& t, 
   for (int a : active) {
     const std::uint64_t key = t.key[a], lo = key & 0xffffffffu;
     Json pair = Json::array();
-    pair.push(static_cast<long long>(key >> 32));
-    pair.push(lo >= 0xfffffff0u ? static_cast<long long>(wall_id(static_cast<int>(lo - 0xfffffff0u)))
+    pair.push_back(static_cast<long long>(key >> 32));
+    pair.push_back(lo >= 0xfffffff0u ? static_cast<long long>(wall_id(static_cast<int>(lo - 0xfffffff0u)))
                                 : static_cast<long long>(lo));
-    ids.push(pair);
-    r0.push(t.c[a].rn * w_ref);
-    r0.push(t.c[a].rt * w_ref);
+    ids.push_back(pair);
+    r0.push_back(t.c[a].rn * w_ref);
+    r0.push_back(t.c[a].rt * w_ref);
   }
   m["pairs"] = ids;
   m["warm_start"] = r0;
-  std::ofstream(path + ".json") << to_json(m) << "\n";
+  std::ofstream(path + ".json") << json_text(m) << "\n";
 }
 
 namespace {

@@ -102,7 +102,7 @@ void write_text(const std::string& path, const std::string& text) {
 void write_meta(const std::string& dir, const Json& meta) {
   const std::string tmp = dir + "/run.json.tmp";
   try {
-    write_text(tmp, to_json(meta) + "\n");
+    write_text(tmp, json_text(meta) + "\n");
   } catch (const IoError&) {
     std::remove(tmp.c_str());
     throw;
@@ -113,13 +113,13 @@ void write_meta(const std::string& dir, const Json& meta) {
 
 // The short run.json written over the placeholder's reserved bytes (no new space needed).
 void write_meta_in_place(const std::string& dir, Json head) {
-  std::string text = to_json(head) + "\n";
+  std::string text = json_text(head) + "\n";
   if (text.size() > kRunJsonReserve) {
     Json small = Json::object();
     small["format"] = 1;
     small["status"] = head["status"];
-    small["message"] = head["message"].s.substr(0, kRunJsonReserve / 2);
-    text = to_json(small) + "\n";
+    small["message"] = head["message"].get<std::string>().substr(0, kRunJsonReserve / 2);
+    text = json_text(small) + "\n";
   }
   std::FILE* f = std::fopen((dir + "/run.json").c_str(), "r+");
   if (!f) return;
@@ -142,7 +142,7 @@ RunWriter::RunWriter(const std::string& out, const std::vector<std::string>& ext
     : claim_(out), final_(claim_.final_dir()), partial_(claim_.partial_dir()), head_(head) {
   Json ph = with_status(head_, "failed", "the run did not finish: it was killed, or is "
                                          "still running (" + final_ + ".lock is then held)");
-  std::string text = to_json(ph) + "\n";
+  std::string text = json_text(ph) + "\n";
   if (text.size() < kRunJsonReserve) text += std::string(kRunJsonReserve - text.size(), ' ');
   try {
     write_text(partial_ + "/run.json", text);

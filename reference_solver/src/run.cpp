@@ -95,7 +95,7 @@ int run_command(const RunOptions& o) {
   meta["grains_file"] = sc.grains_file ? Json(*sc.grains_file) : Json();
   meta["grains_sha256"] = sc.grains_sha256 ? Json(*sc.grains_sha256) : Json();
   Json ov = Json::array();
-  for (auto& s : sc.overrides) ov.push(s);
+  for (auto& s : sc.overrides) ov.push_back(s);
   meta["overrides"] = ov;
   Json par = Json::object();
   for (auto& [k, v] : sc.values) {
@@ -130,7 +130,7 @@ int run_command(const RunOptions& o) {
   RunWriter& out = *writer;
   if (!o.dump_steps.empty()) std::filesystem::create_directories(o.dump_dir);
   Json warnings = Json::array();
-  for (auto& w : sc.warnings) warnings.push(w);
+  for (auto& w : sc.warnings) warnings.push_back(w);
   Json snapshots = Json::array();
 
   long next_row = 0, next_snap = 0, not_converged = 0, unstable = 0, infeasible = 0,
@@ -234,7 +234,7 @@ int run_command(const RunOptions& o) {
         sj["requested"] = snaps[next_snap];
         sj["time"] = t;
         sj["file"] = stem;
-        snapshots.push(sj);
+        snapshots.push_back(sj);
         ++next_snap;
       }
       if (rec.info.certificate_ran && rec.info.certificate.infeasible) {
@@ -259,7 +259,7 @@ int run_command(const RunOptions& o) {
                   " s); they are flagged converged = 0 in history.csv";
     }
     if (tunnelled > 0)
-      warnings.push(std::to_string(tunnelled) + " contacts appeared already overlapping (worst " +
+      warnings.push_back(std::to_string(tunnelled) + " contacts appeared already overlapping (worst " +
                     fmt_g(worst_tunnel, 3) + " m): pairs missed by the alert distance");
     meta["steps"] = steps_done;
     meta["simulated_time"] = sim.time();

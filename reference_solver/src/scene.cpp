@@ -5,13 +5,13 @@
 #include <cstdio>
 #include <cstring>
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
 #include <sys/stat.h>
 
 #include "grains_csv.hpp"
-#include "posix_path.hpp"
 #include "schema.hpp"
 #include "sha256.hpp"
 
@@ -436,12 +436,13 @@ static std::string grains_path(const std::string& scene, const std::string& text
       k = e + 1;
     }
   }
-  return path_join(path_parent(scene), text);
+  // Relative to the scene's folder (std::filesystem: "a/./b" -> "a/b").
+  return (std::filesystem::path(scene).parent_path() / text).lexically_normal().string();
 }
 
 Scene load_scene(const std::string& path_arg, const std::vector<std::string>& sets) {
   Scene sc;
-  sc.path = path_str(path_arg);
+  sc.path = std::filesystem::path(path_arg).lexically_normal().string();
   const std::string& file = sc.path;
   std::string data;
   {

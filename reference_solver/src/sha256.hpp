@@ -1,4 +1,4 @@
-// SHA-256 (FIPS 180-4) of a byte string, as lowercase hex: run.json's scene_sha256.
+// SHA-256 of a byte string, as lowercase hex: run.json's scene_sha256.
 #pragma once
 #include <string>
 

@@ -57,19 +57,40 @@ namespace {
 constexpr std::size_t kThreadsFrom = 20000;
 }  // namespace
 
+// The step, stage by stage (the order above, as code).
 StepInfo Stepper::step(double t, bool timing) {
   StepInfo info;
+  const double t0 = timing ? now() : 0;
+  stiffen_press();
+  detect(info);             // 1
+  const double t1 = timing ? now() : 0;
+  free_velocities(t);       // 2
+  local_velocities(info);   // 3
+  solve(info);              // 4
+  const double t2 = timing ? now() : 0;
+  info.t_detect = t1 - t0;
+  info.t_solve = t2 - t1;
+  if (!info.solve.finite) return info;
+  integrate();              // 5
+  info.penetration = penetration();  // 6
+  return info;
+}
+
+// The press's spring, integrated with the same theta-scheme, stiffens the piston's
+// mass: M^ = M + theta^2 h^2 k (see free_velocities); the local blocks must see it.
+void Stepper::stiffen_press() {
+  const double h = p_.dt, theta = p_.theta;
+  if (w_.has_piston && w_.press)
+    w_.body[w_.n() + kPiston].imy =
+        1.0 / (w_.piston_mass + theta * theta * h * h * w_.press_stiffness);
+}
+
+// 1. Detection at q^n, then each contact's Delassus block, gamma and gap shift. The
+// reach covers what the fastest pair can close in a step.
+void Stepper::detect(StepInfo& info) {
   const double h = p_.dt, theta = p_.theta;
   const std::size_t n = w_.n();
   Body* b = w_.body.data();
-  double t0 = timing ? now() : 0;
-  // The press's spring, integrated with the same theta-scheme, stiffens the piston's
-  // mass: M^ = M + theta^2 h^2 k (see stage 2); the local blocks below must see it.
-  if (w_.has_piston && w_.press)
-    b[n + kPiston].imy =
-        1.0 / (w_.piston_mass + theta * theta * h * h * w_.press_stiffness);
-
-  // 1. Detection. The reach covers what the fastest pair can close in a step.
   double vmax = 0;
   for (std::size_t i = 0; i < n; ++i)
     vmax = std::max(vmax, std::hypot(b[i].vx, b[i].vy));
@@ -109,10 +130,14 @@ StepInfo Stepper::step(double t, bool timing) {
     const double gt = table_.gap[a] + h * (1.0 - theta) * un0;
     c.shift = std::max(gt, 0.0) / h;
   }
-  const double wref = cs.empty() ? 1.0 : wsum / static_cast<double>(cs.size());
-  double t1 = timing ? now() : 0;
+  wref_ = cs.empty() ? 1.0 : wsum / static_cast<double>(cs.size());
+}
 
-  // 2. Free velocities.
+// 2. Free velocities v_free = v^n + h M^-1 f(t + theta h).
+void Stepper::free_velocities(double t) {
+  const double h = p_.dt, theta = p_.theta;
+  const std::size_t n = w_.n();
+  Body* b = w_.body.data();
   for (std::size_t i = 0; i < n; ++i) {
     b[i].vx += h * w_.gx;
     b[i].vy += h * w_.gy;
@@ -134,8 +159,13 @@ StepInfo Stepper::step(double t, bool timing) {
                               theta * k * (yc1 - w_.piston_y - h * (1.0 - theta) * pb.vy))) *
             pb.imy;
   }
+}
 
-  // 3. Free local velocities q, then the warm start.
+// 3. Free local velocities q (with the gap shift), the body metric, then the warm start.
+void Stepper::local_velocities(StepInfo& info) {
+  const std::size_t n = w_.n();
+  Body* b = w_.body.data();
+  auto& cs = table_.c;
   table_.qn.resize(cs.size());
   table_.qt.resize(cs.size());
   double q2 = 0;
@@ -163,18 +193,24 @@ StepInfo Stepper::step(double t, bool timing) {
     metric_.mI[k] = b[k].iI > 0 ? 1.0 / b[k].iI : 0.0;
   }
   if (!dump_path_.empty()) {
-    write_fc2d(dump_path_, w_, table_, wref);
+    write_fc2d(dump_path_, w_, table_, wref_);
     dump_path_.clear();
   }
   for (const Contact& c : cs)
     if (c.rn != 0 || c.rt != 0) push_impulse(c, b, c.rn, c.rt);
+}
 
-  // 4. Gauss-Seidel.
+// 4. The contact solve in stages: Gauss-Seidel, then Newton on what it leaves
+// unconverged, then under an imposed velocity the LP certificate.
+void Stepper::solve(StepInfo& info) {
+  const std::size_t n = w_.n(), nb = n + kWalls;
+  Body* b = w_.body.data();
+  auto& cs = table_.c;
   SolveOptions o;
   o.tolerance = p_.tolerance;
   o.max_iterations = p_.max_iterations;
   o.local_iterations = p_.local_iterations;
-  o.rho = 1.0 / wref;
+  o.rho = 1.0 / wref_;
   o.qnorm = info.qnorm;
   o.qn = table_.qn.data();
   o.qt = table_.qt.data();
@@ -199,12 +235,12 @@ StepInfo Stepper::step(double t, bool timing) {
     if (want > 1 && (!team_ || team_->size() != want)) team_ = std::make_unique<ThreadTeam>(want);
     o.team = want > 1 ? team_.get() : nullptr;
   }
+  // a. Gauss-Seidel with the bipotential (gauss_seidel.cpp).
   info.solve = gauss_seidel(cs, b, nb, metric_, o);
   info.gs_converged = info.solve.converged;
-  // 4b. What Gauss-Seidel leaves unconverged, semismooth Newton finishes (newton.hpp),
-  // from its iterate; and under an imposed velocity, an LP proves when there is nothing
-  // to converge to (certificate.hpp). Fixed sweeps (bench-step --sweeps) time the
-  // sweeps alone: neither stage runs.
+  // b. What Gauss-Seidel leaves unconverged, semismooth Newton finishes (newton.hpp),
+  // from its iterate. Fixed sweeps (bench-step --sweeps) time the sweeps alone: neither
+  // this stage nor the certificate runs.
   if (info.solve.finite && !info.solve.converged && p_.newton_iterations > 0 && !p_.fixed_sweeps) {
     const double tn0 = now();
     NewtonOptions no = newton_options(o);
@@ -230,26 +266,32 @@ StepInfo Stepper::step(double t, bool timing) {
       info.solve.residual = info.newton.residual;
     }
   }
+  // c. Under an imposed velocity, an LP proves when there is nothing to converge to
+  // (certificate.hpp).
   if (info.solve.finite && !info.solve.converged && kinematic && !p_.fixed_sweeps) {
     info.certificate = normal_infeasibility(cs, metric_.free.data(), nb);
     info.certificate_ran = true;
   }
-  double t2 = timing ? now() : 0;
-  info.t_detect = t1 - t0;
-  info.t_solve = t2 - t1;
-  if (!info.solve.finite) return info;
+}
 
-  // 5. Positions (theta-weighted velocities).
+// 5. Positions q^{n+1} = q^n + h((1 - theta) v^n + theta v^{n+1}), the piston included.
+void Stepper::integrate() {
+  const double h = p_.dt, theta = p_.theta;
+  const std::size_t n = w_.n();
+  const Body* b = w_.body.data();
   for (std::size_t i = 0; i < n; ++i) {
     w_.x[i] += h * ((1.0 - theta) * vx0_[i] + theta * b[i].vx);
     w_.y[i] += h * ((1.0 - theta) * vy0_[i] + theta * b[i].vy);
   }
   if (w_.has_piston)
     w_.piston_y += h * ((1.0 - theta) * vy0_[n + kPiston] + theta * b[n + kPiston].vy);
+}
 
-  // 6. Penetration at the end of the step, over the table's pairs.
+// 6. The largest overlap at the end of the step, over the table's pairs.
+double Stepper::penetration() const {
+  const std::size_t n = w_.n();
   double pen = 0;
-  for (const Contact& c : cs) {
+  for (const Contact& c : table_.c) {
     const std::size_t i = c.i;
     double gap;
     if (static_cast<std::size_t>(c.j) < n) {
@@ -264,8 +306,7 @@ StepInfo Stepper::step(double t, bool timing) {
     }
     pen = std::max(pen, -gap);
   }
-  info.penetration = pen;
-  return info;
+  return pen;
 }
 
 }  // namespace dem2d

@@ -62,12 +62,22 @@ class Stepper {
   void set_dump(const std::string& path) { dump_path_ = path; }
 
  private:
+  // The stages of step(), in its order (stepper.cpp).
+  void stiffen_press();
+  void detect(StepInfo& info);
+  void free_velocities(double t);
+  void local_velocities(StepInfo& info);
+  void solve(StepInfo& info);
+  void integrate();
+  double penetration() const;
+
   World& w_;
   StepParams p_;
   ContactTable table_, old_;
   CellGrid grid_;
   std::vector<double> vx0_, vy0_, w0_;
   BodyMetric metric_;
+  double wref_ = 1.0;  // mean W_nn of this step's contacts: the solve's impulse scale
   std::string dump_path_;
   std::unique_ptr<ThreadTeam> team_;
 };
