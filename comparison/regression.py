@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from . import engines as eng_mod
+from .engines.base import Engine
 from . import schema as sch
 from .paths import REPO
 from .runio import RunFormatError, read_run
@@ -69,25 +70,13 @@ def _floors(scale):
     return {k: v * scale for k, v in base.items()}
 
 
-TOLERANCES = {
-    "reference": (1e-9, 1.0, (
-        "dem2d is deterministic (one thread, fixed contact order; two runs are byte-identical): "
-        "any change beyond round-off is a change of the code or the scene. rel 1e-9 only "
-        "leaves room for a different but valid floating-point contraction by the compiler; "
-        "counts are exact.")),
-    "yade": (1e-6, 1e3, (
-        "YADE single-threaded (threads = 1, OMP_NUM_THREADS=1) is bit-identical run to run, "
-        "so the curves are reproducible; rel 1e-6 (abs floors 1e3 x the reference's) allows "
-        "for a rebuilt numpy/libm (SIMD sums in the Python stress and breakage hook) on the "
-        "soft-contact forces, whose fast elastic oscillation amplifies round-off; counts are "
-        "exact.")),
-}
-DEFAULT_TOL = (1e-6, 1e3, "engine without a stated determinism: rel 1e-6")
+DEFAULT_TOL = Engine.regression_tolerance   # an engine no longer registered
 
 
 def tolerances(engine):
     """({column: (rel, abs)}, why)."""
-    rel, scale, why = TOLERANCES.get(engine, DEFAULT_TOL)
+    eng = eng_mod.REGISTRY.get(engine)
+    rel, scale, why = eng.regression_tolerance if eng else DEFAULT_TOL
     floors = _floors(scale)
     return {c: ((0.0, 0.0) if c in COUNTS else (rel, floors[c])) for c in COLUMNS}, why
 

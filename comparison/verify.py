@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from . import engines as eng_mod
+from .engines.base import Engine
 from . import metrics
 from . import schema as sch
 from .analytic import expected_break_force, expected_column, expected_tilted, masses
@@ -44,15 +45,8 @@ class Check:
 
 def base_tolerance(engine, scene):
     """(relative tolerance, why) an engine can claim on a smooth analytic answer."""
-    if engine == "reference":
-        tol = scene.get("engine.reference.tolerance") if scene is not None else None
-        tol = tol if tol is not None else sch.load().keys["engine.reference.tolerance"].default
-        return tol, (f"rigid contacts: exact up to the Gauss-Seidel tolerance "
-                     f"(engine.reference.tolerance = {tol:g})")
-    if engine == "yade":
-        return 1e-2, ("soft contacts (kn = E r): overlaps and elastic transients give an "
-                      "error of about 1 % at the default stiffness")
-    return 5e-2, "engine without a stated accuracy: 5 %"
+    eng = eng_mod.REGISTRY.get(engine)
+    return eng.accuracy(scene) if eng else Engine().accuracy(scene)
 
 
 def _rel(value, expected):

@@ -14,9 +14,12 @@ import pandas as pd  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-REF = "#1f4e9c"
+from .. import engines as _eng
+
+REF = _eng.REGISTRY["reference"].color
+YADE = _eng.REGISTRY["yade"].color
 FAMILY = {"reference": (REF, "o"), "reference anderson=0": ("#8ecae6", "o"),
-          "yade viscoelastic": ("#d1495b", "s"),
+          "yade viscoelastic": (YADE, "s"),
           "yade cundall-strack": ("#e9a23b", "^"), "yade mindlin": ("#6a4c93", "D")}
 FAIL = "#f2c4c4"
 GREY = "#dddddd"
@@ -133,7 +136,7 @@ def work_precision(res, out, truth_res):
             ax.scatter(nc["wall_s"], nc["error"].clip(lower=1e-6), marker="o", s=110,
                        facecolor="none", edgecolor=NC, linewidth=1.3, zorder=4)
             handles.append(Line2D([], [], marker=m, ls="", color=col, mec="k", label=fam))
-        for eng, col in (("reference", REF), ("yade", "#d1495b")):
+        for eng, col in (("reference", REF), ("yade", YADE)):
             f = d[(d["engine"] == eng) & d["on_front"].astype(bool)].sort_values("wall_s")
             if len(f):
                 x = list(f["wall_s"]) + [f["wall_s"].max() * 1.5]
@@ -332,7 +335,7 @@ def kernel(res, out):
                          yerr=[g["ns_per_contact_sweep"] - g["ns_min"],
                                g["ns_max"] - g["ns_per_contact_sweep"]],
                          fmt="o-", color=colours.get(v), label=v, capsize=3)
-    axes[0].axhline(10, color="#d1495b", ls=":", lw=1, label="target 10 ns")
+    axes[0].axhline(10, color=YADE, ls=":", lw=1, label="target 10 ns")
     axes[0].set_xscale("log")
     axes[0].set_ylim(0, None)
     _frame(axes[0], "contacts [-]", "ns per contact per sweep (median, min-max bars)",
@@ -356,7 +359,7 @@ def scaling(res, out):
     series = (("kernel_s_per_step", "reference, 50 sweeps, 1 local iteration", REF, "o-"),
               ("converged_s_per_step", "reference to convergence, defaults", "#5aa0d8", "s-"),
               ("paper_converged_s_per_step", "reference to convergence, plain sequential GS", "#888888", "^-"),
-              ("yade_s_per_step", "YADE viscoelastic, E = 1e10, dt_safety 0.4", "#d1495b", "D-"))
+              ("yade_s_per_step", "YADE viscoelastic, E = 1e10, dt_safety 0.4", YADE, "D-"))
     for col, lab, c, st in series:
         if col not in d:
             continue
@@ -385,14 +388,14 @@ def scaling(res, out):
     ax.plot(d["grains"], d["peak_rss_mb"], "o-", color=REF, label="reference (dem2d bench-step)")
     if "yade_peak_rss_mb" in d:
         g = d[["grains", "yade_peak_rss_mb"]].dropna()
-        ax.plot(g["grains"], g["yade_peak_rss_mb"], "D-", color="#d1495b", label="YADE (Python + YADE process)")
+        ax.plot(g["grains"], g["yade_peak_rss_mb"], "D-", color=YADE, label="YADE (Python + YADE process)")
     _frame(ax, "grains p [-]", "peak resident memory (VmHWM) [MB]", "peak memory", log="xy")
     failed = d[d.get("yade_status", pd.Series(dtype=str)).fillna("ok").astype(str).str.startswith(("exit", "failed"))] \
         if "yade_status" in d else d.iloc[0:0]
     for ax in axes[:1]:
         for p in failed["grains"]:
-            ax.axvline(p, color="#d1495b", ls="--", lw=0.8)
-            ax.text(p, ax.get_ylim()[1] * 0.5, " YADE failed/timeout", color="#d1495b", fontsize=8, rotation=90)
+            ax.axvline(p, color=YADE, ls="--", lw=0.8)
+            ax.text(p, ax.get_ylim()[1] * 0.5, " YADE failed/timeout", color=YADE, fontsize=8, rotation=90)
     fig.tight_layout()
     return _save(fig, out / "scaling.png")
 

@@ -27,6 +27,18 @@ class Engine:
 
     name = ""
     description = ""
+    color = "#555555"     # its line on every chart
+    # Stored curves (regression.py): (relative tolerance, scale of the absolute floors, why).
+    regression_tolerance = (1e-6, 1e3, "engine without a stated determinism: rel 1e-6")
+
+    def accuracy(self, scene):
+        """(relative tolerance, why) it can claim on a smooth analytic answer (verify.py);
+        `scene` is the loaded scene or None."""
+        return 5e-2, "engine without a stated accuracy: 5 %"
+
+    def unstable_advice(self, knob):
+        """What the report advises after a blow-up; knob(key) reads the run's parameter."""
+        return "lower the time step"
 
     def unavailable(self):
         """None when the engine can run here, else why not (one line)."""

@@ -11,6 +11,20 @@ RUNNER = REPO / "yade_scripts" / "run_scene.py"
 class YadeEngine(Engine):
     name = "yade"
     description = "YADE 2023.02a, stock contact laws, Python breakage hook"
+    color = "#d1495b"
+    regression_tolerance = (1e-6, 1e3, (
+        "YADE single-threaded (threads = 1, OMP_NUM_THREADS=1) is bit-identical run to run, "
+        "so the curves are reproducible; rel 1e-6 (abs floors 1e3 x the reference's) allows "
+        "for a rebuilt numpy/libm (SIMD sums in the Python stress and breakage hook) on the "
+        "soft-contact forces, whose fast elastic oscillation amplifies round-off; counts are "
+        "exact."))
+
+    def accuracy(self, scene):
+        return 1e-2, ("soft contacts (kn = E r): overlaps and elastic transients give an "
+                      "error of about 1 % at the default stiffness")
+
+    def unstable_advice(self, knob):
+        return f"lower engine.yade.dt_safety (now {knob('dt_safety')}) or the stiffness"
 
     def env(self):
         env = dict(os.environ)

@@ -3,6 +3,8 @@ import math
 
 import numpy as np
 
+from .. import engines
+from ..engines.base import Engine
 from ..metrics import failed_step_count
 from ..runscene import scene_of
 
@@ -77,8 +79,8 @@ def findings(run):
                             f"({_span(rows)}), although run.json counts no failed step."))
     if run.status == "unstable":
         t = unstable_time(run)
-        fix = (f"lower engine.yade.dt_safety (now {knob('dt_safety')}) or the stiffness"
-               if eng == "yade" else "lower the time step")
+        plug = engines.REGISTRY.get(eng)
+        fix = (plug or Engine()).unstable_advice(knob)
         out.append(("bad", f"The run became numerically unstable and stopped at "
                            f"t = {1e3 * t:.3g} ms ({meta.get('message') or 'no message'}). "
                            f"The curve ends there; {fix}."))

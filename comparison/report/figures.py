@@ -10,16 +10,16 @@ from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Patch  # noqa: E402
 
-from .. import align, metrics  # noqa: E402
+from .. import align, engines, metrics  # noqa: E402
 from .diagnose import not_converged_rows, unstable_time  # noqa: E402
 
-ENGINE_COLORS = {"reference": "#1f4e9c", "yade": "#d1495b"}
 OTHER_COLORS = ["#2a9d8f", "#e9a23b", "#6a4c93", "#555555"]
 GEN_COLORS = ["#d9d9d9", "#f4a261", "#e76f51", "#9b5de5"]
 
 
 def color(engine, k=0):
-    return ENGINE_COLORS.get(engine, OTHER_COLORS[k % len(OTHER_COLORS)])
+    eng = engines.REGISTRY.get(engine)
+    return eng.color if eng else OTHER_COLORS[k % len(OTHER_COLORS)]
 
 
 def _png(fig):
