@@ -14,6 +14,7 @@ scene, override or engine re-runs. An interrupted sweep (Ctrl-C) cancels what ha
 started, stops what runs (the engines leave `DIR.partial`, never a complete-looking
 `DIR`), and keeps what finished. Failures are recorded per task, never dropped.
 """
+import contextlib
 import hashlib
 import json
 import os
@@ -37,6 +38,7 @@ class Task:
     sets: tuple
     out: Path
     tags: dict = field(default_factory=dict)     # what the task varies (tables, reports)
+    cost: float = 1.0     # expected seconds, relative: the costliest start first
 
     @property
     def key(self):
@@ -139,11 +141,26 @@ def _client(jobs, scheduler):
     return Client(cluster), cluster
 
 
-def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, log=None):
+@contextlib.contextmanager
+def cluster(jobs=2, scheduler=None):
+    """A Dask client for a whole command (its sweep, then other work such as a report's
+    figures): a LocalCluster of `jobs` workers, or the scheduler given / $DASK_SCHEDULER."""
+    client, local = _client(jobs, scheduler)
+    try:
+        yield client
+    finally:
+        client.close()
+        if local is not None:
+            local.close()
+
+
+def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, log=None,
+        client=None):
     """Runs the tasks (reusing finished ones); returns one Result per task, in order.
 
     local=True runs them in this process one after the other (no Dask): for a single
-    task, and for the bench's timing, where a second worker would disturb the clock."""
+    task, and for the bench's timing, where a second worker would disturb the clock.
+    client: an open Dask client (from `cluster()`) to use instead of starting one."""
     from tqdm import tqdm
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
     results, todo = [None] * len(tasks), []
@@ -155,6 +172,9 @@ def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, lo
                                 0.0, reused=True, message=meta.get("message", ""))
         else:
             todo.append((k, t, ident))
+    # Longest first (Graham's LPT order): a long run started last would leave the other
+    # workers idle at the end. Stable, so equal costs keep the caller's order.
+    todo.sort(key=lambda x: -x[1].cost)
     if todo and local is None:
         local = len(todo) == 1 or jobs <= 1 and not (scheduler or os.environ.get("DASK_SCHEDULER"))
     bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=desc, unit="run",
@@ -182,7 +202,9 @@ def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, lo
                 done(k, execute(t, ident, *_how(t), timeout))
         elif todo:
             from distributed import as_completed
-            client, cluster = _client(jobs, scheduler)
+            own = client is None
+            if own:
+                client, local_cluster = _client(jobs, scheduler)
             try:
                 try:        # what runs at once: the cluster's worker threads
                     slots = max(1, sum(w.get("nthreads", 1) for w in
@@ -200,9 +222,10 @@ def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, lo
                     except Exception as e:          # worker lost, task error
                         done(k, Result(tasks[k], None, "failed", 0.0, message=repr(e)[:400]))
             finally:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
+                if own:
+                    client.close()
+                    if local_cluster is not None:
+                        local_cluster.close()
     except KeyboardInterrupt:
         bar.close()
         for k, t in enumerate(tasks):

@@ -569,7 +569,21 @@ def section_runs(P, table_df, mode, sweep_seconds):
     P.html("<p class='caption'>Data: <a href='tasks.csv'>tasks.csv</a>.</p>")
 
 
-def build(stats, table_df, mode, out, sweep_seconds=None):
+SECTIONS = {"forces": section_forces, "fragmentation": section_fragmentation,
+            "behaviour": section_behaviour}
+
+
+def _section(name, stats, fams, engines, out):
+    """One section's HTML parts (its figures and CSVs written into `out`): a task that
+    can run on a Dask worker, which sees `out` at the same path."""
+    P = Page(out)
+    SECTIONS[name](P, stats, fams, engines)
+    return P.parts
+
+
+def build(stats, table_df, mode, out, sweep_seconds=None, client=None):
+    """The page; with a Dask client the sections' figures are drawn on its workers at
+    once (matplotlib's layout and rendering are most of the page's time)."""
     P = Page(out)
     fams, engines = (_fams(stats), _engines(stats)) if stats else ([], [])
     fam_rows = [[esc(f), esc(families.FAMILIES[f].title), esc(families.FAMILIES[f].params)]
@@ -579,9 +593,14 @@ def build(stats, table_df, mode, out, sweep_seconds=None):
            "Spreads are one standard deviation over the seeds.</p>")
     P.html(table(["family", "grading", "parameters"], fam_rows))
     if stats and "summary" in stats:
-        section_forces(P, stats, fams, engines)
-        section_fragmentation(P, stats, fams, engines)
-        section_behaviour(P, stats, fams, engines)
+        args = (stats, fams, engines, str(out))
+        if client is not None:
+            futs = [client.submit(_section, n, *args, pure=False) for n in SECTIONS]
+            parts = client.gather(futs)
+        else:
+            parts = [_section(n, *args) for n in SECTIONS]
+        for p in parts:
+            P.parts.extend(p)
     else:
         P.html("<p class='bad'>No finished run to take statistics from.</p>")
     section_runs(P, table_df, mode, sweep_seconds)

@@ -30,6 +30,10 @@ MODES = {
     "full": {"seeds": families.SEEDS, "sets": ()},
 }
 TIMEOUT = 1800.0
+# Mean seconds of a quick-study run per engine on this 2-core machine (tasks.csv of
+# `make granulometry STUDY=quick`, 1 worker, f6acf4c): only the order in which the
+# runner starts the runs (longest first), never a result.
+TYPICAL_SECONDS = {"yade": 7.5, "reference": 2.8}
 
 
 def results_dir(mode, root=REPO):
@@ -45,7 +49,8 @@ def tasks(mode, names, root=REPO, fams=None):
             for n in names:
                 out.append(runner.Task(n, families.scene_path(f), sets,
                                        results_dir(mode, root) / f / f"seed{s}" / n,
-                                       {"family": f, "seed": s, "engine": n, "mode": mode}))
+                                       {"family": f, "seed": s, "engine": n, "mode": mode},
+                                       cost=TYPICAL_SECONDS.get(n, 1.0)))
     return out
 
 
@@ -69,7 +74,8 @@ def task_table(results):
     return pd.DataFrame(rows)
 
 
-def sweep(mode="quick", jobs=2, scheduler=None, engines=None, root=REPO, fams=None):
+def sweep(mode="quick", jobs=2, scheduler=None, engines=None, root=REPO, fams=None,
+          client=None):
     """Runs the sweep; returns (task table, wall seconds)."""
     avail = available(engines)
     if not avail:
@@ -88,8 +94,8 @@ def sweep(mode="quick", jobs=2, scheduler=None, engines=None, root=REPO, fams=No
     # --jobs 1 is a LocalCluster of one worker too (not the runner's in-process loop), so
     # that 1 and 2 workers are timed alike; a lone task runs in this process
     results = runner.run(todo, jobs=jobs, scheduler=scheduler, desc="granulometry",
-                         timeout=TIMEOUT, local=True if len(todo) == 1 else None
-                         if jobs > 1 or scheduler else False)
+                         timeout=TIMEOUT, client=client,
+                         local=True if len(todo) == 1 else None if jobs > 1 or scheduler else False)
     wall = time.perf_counter() - t0
     table = task_table(results)
     out = results_dir(mode, root)
@@ -168,19 +174,26 @@ def main(action="run", mode="full", jobs=2, scheduler=None, engines=None, force=
                   f"breakages {int(tabs['summary'].iloc[0]['breakages'])} -> {dest}")
         return 0
     table, wall = (None, None)
-    if action == "run":
+    if action != "run":
+        return _report(mode, root, table, wall, None)
+    # One cluster for the sweep and the page's figures.
+    with runner.cluster(jobs, scheduler) as client:
         try:
-            table, wall = sweep(mode, jobs, scheduler, engines, root)
+            table, wall = sweep(mode, jobs, scheduler, engines, root, client=client)
         except KeyboardInterrupt:
             done = sum(1 for t in tasks(mode, available(engines), root)
                        if (t.out / runner.TASK_FILE).is_file())
             print(f"granulometry: interrupted; {done} finished runs are kept (the interrupted "
                   "ones left only DIR.partial/); the same command resumes", file=sys.stderr)
             return 130
+        return _report(mode, root, table, wall, client)
+
+
+def _report(mode, root, table, wall, client):
     from . import report
     stats, table = collect(mode, root, table)
     path = report.build(stats, table, mode, root / "reports" / "granulometry",
-                        sweep_seconds=wall)
+                        sweep_seconds=wall, client=client)
     print(f"report: {path}")
     # a run that finished flagged (unstable, not_converged) is charted; one that did not
     # finish (failed, bad input, cancelled) makes the command fail
