@@ -52,3 +52,56 @@ def test_plain_periodic_lines_when_not_a_terminal(tmp_path):
     assert r.returncode == 0
     lines = r.stderr.splitlines()
     assert len(lines) >= 2 and all(" of 0.03 s (" in ln for ln in lines[:-1]), r.stderr
+
+
+# --- an engine run directly (dem2d run, yade_scripts/run_scene.py) --------------------
+import pytest  # noqa: E402
+
+from robust_helpers import ENGINES, argv, env  # noqa: E402
+
+LABEL = {"reference": "dem2d run:", "yade": "yade run:"}
+
+
+def _direct_env(engine, **extra):
+    e = env(engine)
+    e.pop("RUN_PROGRESS", None)     # the plug-in turns the engine's own progress off
+    e.update(extra)
+    return e
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_an_engine_run_directly_draws_its_bar_on_a_terminal(engine, tmp_path):
+    master, slave = pty.openpty()
+    p = subprocess.Popen(argv(engine, tmp_path / "r", ["duration=0.004", "snapshot_times=[]"]),
+                         stdout=slave, stderr=slave, cwd=REPO,
+                         env=_direct_env(engine, PROGRESS_DELAY="0"))
+    os.close(slave)
+    out = b""
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:
+            break
+        if not data:
+            break
+        out += data
+    os.close(master)
+    assert p.wait(120) == 0
+    text = out.decode(errors="replace")
+    assert LABEL[engine] in text and "breakages" in text and "\r" in text, text
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_an_engine_run_directly_prints_plain_lines_in_a_log_and_none_under_ci(engine, tmp_path):
+    sets = ["duration=0.002", "snapshot_times=[]"]
+    r = subprocess.run(argv(engine, tmp_path / "a", sets), capture_output=True, text=True,
+                       cwd=REPO, env=_direct_env(engine, PROGRESS_PLAIN_EVERY="0", CI=""),
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ln.startswith(LABEL[engine])]
+    assert lines and "\r" not in r.stderr and "breakages" in lines[0], r.stderr
+    for k, quiet in enumerate((_direct_env(engine, PROGRESS_PLAIN_EVERY="0", CI="true"),
+                               env(engine))):
+        r = subprocess.run(argv(engine, tmp_path / f"q{k}", sets), capture_output=True,
+                           text=True, cwd=REPO, env=quiet, timeout=120)
+        assert r.returncode == 0 and LABEL[engine] not in r.stderr, r.stderr

@@ -30,6 +30,7 @@ from comparison.runio.interrupt import signal_of
 from . import history as hist
 from .breakage import Breakage
 from .drive import Drive
+from .progress import Progress
 from .scene_builder import build
 from .stability import FACTOR, Monitor, escaped
 from .window_feed import WindowFeed
@@ -169,6 +170,7 @@ class Run:
                 writer.warn(f"[engine.yade] threads = {params['threads']}: YADE runs with "
                             f"several threads are not bit-reproducible")
             every = feed.window.every_step
+            prog = Progress(scene["duration"])
             try:
                 while not sched.done:
                     dt = O.dt
@@ -210,6 +212,7 @@ class Run:
                                           feed)
                         for _ in range(nrows):
                             writer.history(values)
+                        prog.tick(t, brk.broken)
                     for s in snaps:
                         g, c = hist.snapshot_rows(state, solved)
                         writer.snapshot(s, t, g, c)
@@ -218,6 +221,8 @@ class Run:
                 if signal_of(e) is not None:
                     writer.progress = f"after step {steps} (t = {O.time!r} s)"
                 raise
+            finally:
+                prog.close()
             wall = _time.perf_counter() - wall0
             cpu = _time.process_time() - cpu0
             crit, osc = self.critical

@@ -52,7 +52,9 @@ class Engine:
         raise NotImplementedError
 
     def env(self):
-        return dict(os.environ)
+        env = dict(os.environ)
+        env["RUN_PROGRESS"] = "0"    # an engine's own progress off: the runner draws one
+        return env
 
     def fingerprint(self):
         """A string that changes whenever the engine's code does (the runner re-runs a

@@ -27,7 +27,7 @@ class YadeEngine(Engine):
         return f"lower engine.yade.dt_safety (now {knob('dt_safety')}) or the stiffness"
 
     def env(self):
-        env = dict(os.environ)
+        env = super().env()
         # Module mode opens no console/XMLRPC ports; one thread keeps runs bit-reproducible.
         env["PYTHONPATH"] = os.pathsep.join([YADE_PY, str(REPO)])
         env.setdefault("OMP_NUM_THREADS", "1")

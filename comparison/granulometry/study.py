@@ -111,8 +111,17 @@ def sweep(mode="quick", jobs=2, scheduler=None, engines=None, root=REPO, fams=No
     return table, wall
 
 
-def collect(mode, root=REPO, table=None):
-    """Every finished run's statistics, tagged family / seed / engine: dict of frames."""
+def _of_run(run):
+    """A run's statistics, or the error that stopped them (a task for a Dask worker)."""
+    try:
+        return runstats.of_run(run), None
+    except Exception as e:          # a malformed run: recorded, not dropped
+        return None, f"statistics failed: {e}"
+
+
+def collect(mode, root=REPO, table=None, client=None):
+    """Every finished run's statistics, tagged family / seed / engine: dict of frames
+    (computed on the client's workers when one is given)."""
     out = results_dir(mode, root)
     if table is None:
         p = out / "tasks.csv"
@@ -120,21 +129,23 @@ def collect(mode, root=REPO, table=None):
             raise SystemExit(f"granulometry report: {p} missing (run the sweep first)")
         table = pd.read_csv(p)
     parts = {}
-    for _, t in table.iterrows():
-        run = Path(t["run"])
-        if not (run / "run.json").is_file():
+    rows = [(k, Path(t["run"])) for k, t in table.iterrows()
+            if (Path(t["run"]) / "run.json").is_file()]
+    if client is not None:
+        done = client.gather(client.map(_of_run, [r for _, r in rows], pure=False))
+    else:
+        done = [_of_run(r) for _, r in rows]
+    for (k, _run), (tabs, err) in zip(rows, done):
+        t = table.loc[k]
+        if err:
+            table.loc[k, "message"] = err
             continue
-        try:
-            tabs = runstats.of_run(run)
-        except Exception as e:          # a malformed run: recorded, not dropped
-            table.loc[_, "message"] = f"statistics failed: {e}"
-            continue
-        for k, df in tabs.items():
+        for name, df in tabs.items():
             df = df.copy()
             df.insert(0, "engine", t["engine"]) if "engine" not in df else None
             df.insert(0, "seed", t["seed"])
             df.insert(0, "family", t["family"])
-            parts.setdefault(k, []).append(df)
+            parts.setdefault(name, []).append(df)
     stats = {k: pd.concat(v, ignore_index=True) for k, v in parts.items()}
     sdir = out / "stats"
     sdir.mkdir(parents=True, exist_ok=True)
@@ -191,7 +202,7 @@ def main(action="run", mode="full", jobs=2, scheduler=None, engines=None, force=
 
 def _report(mode, root, table, wall, client):
     from . import report
-    stats, table = collect(mode, root, table)
+    stats, table = collect(mode, root, table, client)
     path = report.build(stats, table, mode, root / "reports" / "granulometry",
                         sweep_seconds=wall, client=client)
     print(f"report: {path}")

@@ -13,6 +13,7 @@
 #include "fc2d.hpp"
 #include "interrupt.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "pyfmt.hpp"
 #include "schema.hpp"
 #include "scene.hpp"
@@ -54,8 +55,165 @@ long step_for_time(double t, double dt) {
   return std::max(1L, static_cast<long>(std::ceil(t / dt - 0.5)));
 }
 
+// run.json's head: what ran, on which scene, with which parameters (run output v1).
+Json run_head(const Scene& sc, double dt) {
+  Json meta = Json::object();
+  meta["format"] = 1;
+  meta["engine"] = "reference";
+  meta["engine_version"] = version_line();
+  meta["scene"] = sc.path;
+  meta["scene_sha256"] = sc.sha256;
+  meta["grains_file"] = sc.grains_file ? Json(*sc.grains_file) : Json();
+  meta["grains_sha256"] = sc.grains_sha256 ? Json(*sc.grains_sha256) : Json();
+  meta["overrides"] = sc.overrides;
+  Json par = Json::object();
+  for (auto& [k, v] : sc.values) {
+    const std::string prefix = "engine.reference.";
+    if (k.compare(0, prefix.size(), prefix) != 0) continue;
+    std::string leaf = k.substr(prefix.size());
+    switch (v.kind) {
+      case Value::Kind::Float: par[leaf] = v.f; break;
+      case Value::Kind::Int: par[leaf] = static_cast<long long>(v.i); break;
+      case Value::Kind::Bool: par[leaf] = v.b; break;
+      default: par[leaf] = v.s;
+    }
+  }
+  meta["parameters"] = par;
+  meta["dt"] = dt;
+  meta["started"] = iso_utc_now();
+  meta["host"] = host_info();
+  return meta;
+}
+
+// What the run's steps did, counted as they go: run.json's stats and timing.
+struct Tally {
+  long not_converged = 0, total_iterations = 0, tunnelled = 0, breakages = 0;
+  long newton_steps = 0, newton_converged = 0, newton_iterations = 0, checks_skipped = 0;
+  double newton_seconds = 0, contact_sweeps = 0, solve_seconds = 0;
+  double max_pen = 0, worst_tunnel = 0, first_nc = -1, first_break = -1;
+  // Where the solve's work goes, by how a step's Gauss-Seidel ended: converged, stopped
+  // by the jam detector, or at the iteration cap (steps, sweeps, contact-sweeps, seconds).
+  struct Ending { long steps = 0, sweeps = 0; double contact_sweeps = 0, seconds = 0; };
+  Ending endings[3];
+  static constexpr const char* kEndings[3] = {"converged", "jam_detected", "iteration_cap"};
+
+  void count(const StepRecord& rec, double t, std::size_t contacts) {
+    const SolveResult& sr = rec.info.solve;
+    const double cs = static_cast<double>(sr.iterations) * static_cast<double>(contacts);
+    total_iterations += sr.iterations;
+    contact_sweeps += cs;
+    solve_seconds += rec.info.t_solve;
+    // how Gauss-Seidel ended (the Newton stage, when it ran, is counted apart)
+    Ending& e = endings[rec.info.gs_converged ? 0 : (sr.jammed ? 1 : 2)];
+    ++e.steps;
+    e.sweeps += sr.iterations;
+    e.contact_sweeps += cs;
+    e.seconds += rec.info.t_solve;
+    if (rec.info.newton_ran) {
+      ++newton_steps;
+      newton_converged += rec.info.newton.converged;
+      newton_iterations += rec.info.newton.iterations;
+      newton_seconds += rec.info.t_newton;
+    }
+    checks_skipped += rec.check_skipped;
+    max_pen = std::max(max_pen, rec.info.penetration);
+    tunnelled += rec.info.detect.new_overlaps;
+    worst_tunnel = std::max(worst_tunnel, rec.info.detect.worst_new_overlap);
+    if (!sr.converged) {
+      ++not_converged;
+      if (first_nc < 0) first_nc = t;
+    }
+    breakages += static_cast<long>(rec.breakages.size());
+    if (!rec.breakages.empty() && first_break < 0) first_break = t;
+  }
+
+  Json stats(const World& w, long steps_done) const {
+    Json st = Json::object();
+    st["breakages"] = breakages;
+    st["first_breakage_time"] = first_break >= 0 ? Json(first_break) : Json();
+    st["first_not_converged_time"] = first_nc >= 0 ? Json(first_nc) : Json();
+    st["max_penetration"] = max_pen;
+    st["gauss_seidel_iterations"] = total_iterations;
+    st["mean_iterations_per_step"] =
+        steps_done ? static_cast<double>(total_iterations) / static_cast<double>(steps_done) : 0.0;
+    st["contact_sweeps"] = contact_sweeps;
+    Json by = Json::object();
+    for (int k = 0; k < 3; ++k)
+      by[kEndings[k]] = {{"steps", endings[k].steps}, {"sweeps", endings[k].sweeps},
+                         {"contact_sweeps", endings[k].contact_sweeps}};
+    st["solves"] = by;
+    st["newton"] = {{"steps", newton_steps}, {"converged", newton_converged},
+                    {"iterations", newton_iterations}};
+    st["breakage_checks_skipped_unconverged"] = checks_skipped;
+    st["grains"] = static_cast<long>(w.n());
+    st["mass"] = w.mass();
+    return st;
+  }
+
+  // Wall-clock measurements (with wall_seconds and started, the only fields that differ
+  // between two runs of the same scene).
+  Json timing() const {
+    Json tm = Json::object();
+    tm["solve_seconds"] = solve_seconds;
+    tm["gs_ns_per_contact_sweep"] = contact_sweeps > 0 ? 1e9 * solve_seconds / contact_sweeps : 0.0;
+    Json bys = Json::object();
+    for (int k = 0; k < 3; ++k) bys[kEndings[k]] = endings[k].seconds;
+    tm["newton_seconds"] = newton_seconds;  // (before the nested object: tests mask timing)
+    tm["solve_seconds_by_ending"] = bys;
+    return tm;
+  }
+};
+
+void write_breakages(RunWriter& out, const StepRecord& rec, double t) {
+  for (auto& b : rec.breakages) {
+    std::string frags;
+    for (size_t k = 0; k < b.fragments.size(); ++k)
+      frags += (k ? " " : "") + std::to_string(b.fragments[k]);
+    out.breakage().row({t, static_cast<long long>(b.id), b.x, b.y, b.radius, b.generation,
+                        b.s1, b.s2, b.angle, frags});
+  }
+}
+
+void write_history_row(RunWriter& out, const StepRecord& rec, const World& w, double t) {
+  const SolveResult& sr = rec.info.solve;
+  const bool pis = rec.has_piston;
+  const double area = w.width * w.thickness;
+  out.history().row({t, Cell::opt(pis, w.piston_y), Cell::opt(pis, rec.piston_force),
+                     Cell::opt(pis, rec.piston_force / area), rec.floor_force,
+                     rec.left_force, rec.right_force, Cell::opt(rec.rev.valid, rec.rev.sxx),
+                     Cell::opt(rec.rev.valid, rec.rev.syy), Cell::opt(rec.rev.valid, rec.rev.sxy),
+                     static_cast<long>(w.n()), rec.contacts, w.broken, w.mass(),
+                     w.kinetic_energy(), sr.iterations, sr.residual, sr.change,
+                     sr.converged ? 1 : 0, rec.info.penetration,
+                     rec.info.newton_ran ? rec.info.newton.iterations : 0});
+}
+
+// snapshots/<stem>.grains.csv and .contacts.csv; returns run.json's entry for it.
+Json write_snapshot(RunWriter& out, Simulation& sim, double requested, double t) {
+  const World& w = sim.world();
+  const std::string stem = snapshot_name(requested);
+  CsvFile g(out.partial() + "/snapshots/" + stem + ".grains.csv", schema().grains_columns);
+  for (size_t i = 0; i < w.n(); ++i)
+    g.row({static_cast<long long>(w.id[i]), static_cast<long long>(w.parent[i]),
+           w.generation[i], w.x[i], w.y[i], w.r[i], w.body[i].vx, w.body[i].vy,
+           w.body[i].w, w.sxx[i], w.syy[i], w.sxy[i]});
+  CsvFile c(out.partial() + "/snapshots/" + stem + ".contacts.csv", schema().contacts_columns);
+  for (auto& r : sim.contact_rows())
+    c.row({static_cast<long long>(r.i), static_cast<long long>(r.j), r.x, r.y, r.nx, r.ny,
+           r.fn, r.ft});
+  g.close();
+  c.close();
+  return {{"requested", requested}, {"time", t}, {"file", stem}};
+}
+
+std::string at(long s, double t) {
+  return "step " + std::to_string(s) + " (t = " + py_repr(t) + " s)";
+}
+
 }  // namespace
 
+// The run: load and bound the scene, claim the output folder, step (counting, writing
+// rows, breakages and snapshots as their times come), then run.json and the rename.
 int run_command(const RunOptions& o) {
   Scene sc;
   try {
@@ -86,36 +244,9 @@ int run_command(const RunOptions& o) {
   std::vector<double> snaps;
   for (auto& v : sc.values.at("snapshot_times").arr) snaps.push_back(v.as_double());
 
-  Json meta = Json::object();
-  meta["format"] = 1;
-  meta["engine"] = "reference";
-  meta["engine_version"] = version_line();
-  meta["scene"] = sc.path;
-  meta["scene_sha256"] = sc.sha256;
-  meta["grains_file"] = sc.grains_file ? Json(*sc.grains_file) : Json();
-  meta["grains_sha256"] = sc.grains_sha256 ? Json(*sc.grains_sha256) : Json();
-  Json ov = Json::array();
-  for (auto& s : sc.overrides) ov.push_back(s);
-  meta["overrides"] = ov;
-  Json par = Json::object();
-  for (auto& [k, v] : sc.values) {
-    const std::string prefix = "engine.reference.";
-    if (k.compare(0, prefix.size(), prefix) != 0) continue;
-    std::string leaf = k.substr(prefix.size());
-    switch (v.kind) {
-      case Value::Kind::Float: par[leaf] = v.f; break;
-      case Value::Kind::Int: par[leaf] = static_cast<long long>(v.i); break;
-      case Value::Kind::Bool: par[leaf] = v.b; break;
-      default: par[leaf] = v.s;
-    }
-  }
-  meta["parameters"] = par;
-  meta["dt"] = dt;
-  meta["started"] = iso_utc_now();
-  meta["host"] = host_info();
-
-  std::vector<std::string> extra = {"iterations", "residual", "change", "converged", "penetration",
-                                    "newton"};
+  Json meta = run_head(sc, dt);
+  const std::vector<std::string> extra = {"iterations", "residual", "change", "converged",
+                                          "penetration", "newton"};
   catch_interrupts();
   std::optional<RunWriter> writer;
   try {
@@ -129,23 +260,12 @@ int run_command(const RunOptions& o) {
   }
   RunWriter& out = *writer;
   if (!o.dump_steps.empty()) std::filesystem::create_directories(o.dump_dir);
-  Json warnings = Json::array();
-  for (auto& w : sc.warnings) warnings.push_back(w);
+  Json warnings = sc.warnings;
   Json snapshots = Json::array();
-
-  long next_row = 0, next_snap = 0, not_converged = 0, unstable = 0, infeasible = 0,
-       total_iterations = 0;
-  long tunnelled = 0, breakages = 0, newton_steps = 0, newton_converged = 0, newton_iterations = 0;
-  long checks_skipped = 0;
-  double newton_seconds = 0;
-  double contact_sweeps = 0, solve_seconds = 0;
-  // Where the solve's work goes, by how a step's Gauss-Seidel ended: converged, stopped
-  // by the jam detector, or at the iteration cap (steps, sweeps, contact-sweeps, seconds).
-  struct Ending { long steps = 0, sweeps = 0; double contact_sweeps = 0, seconds = 0; };
-  Ending endings[3];
-  double max_pen = 0, worst_tunnel = 0, first_nc = -1, first_break = -1;
+  Tally tally;
+  Progress progress(nsteps, duration);
+  long next_row = 0, next_snap = 0, unstable = 0, infeasible = 0, steps_done = 0;
   std::string status = "ok", message;
-  long steps_done = 0;
   int signal_seen = 0;
   try {
     for (long s = 1; s <= nsteps; ++s) {
@@ -158,9 +278,8 @@ int run_command(const RunOptions& o) {
       StepRecord rec;
       if (std::find(o.dump_steps.begin(), o.dump_steps.end(), s) != o.dump_steps.end())
         sim.stepper().set_dump(o.dump_dir + "/step" + std::to_string(s) + ".fc2d.dat");
-      bool finite = sim.advance(rec);
+      const bool finite = sim.advance(rec);
       steps_done = s;
-      const World& w = sim.world();
       const double t = sim.time();
       if (!finite) {
         unstable = 1;
@@ -169,149 +288,50 @@ int run_command(const RunOptions& o) {
                   py_repr(t) + " s); the run stopped there";
         break;
       }
-      const SolveResult& sr = rec.info.solve;
-      total_iterations += sr.iterations;
-      contact_sweeps += static_cast<double>(sr.iterations) * sim.stepper().contacts().size();
-      solve_seconds += rec.info.t_solve;
-      // how Gauss-Seidel ended (the Newton stage, when it ran, is counted apart)
-      Ending& e = endings[rec.info.gs_converged ? 0 : (sr.jammed ? 1 : 2)];
-      if (rec.info.newton_ran) {
-        ++newton_steps;
-        newton_converged += rec.info.newton.converged;
-        newton_iterations += rec.info.newton.iterations;
-        newton_seconds += rec.info.t_newton;
-      }
-      checks_skipped += rec.check_skipped;
-      ++e.steps;
-      e.sweeps += sr.iterations;
-      e.contact_sweeps += static_cast<double>(sr.iterations) * sim.stepper().contacts().size();
-      e.seconds += rec.info.t_solve;
-      max_pen = std::max(max_pen, rec.info.penetration);
-      tunnelled += rec.info.detect.new_overlaps;
-      worst_tunnel = std::max(worst_tunnel, rec.info.detect.worst_new_overlap);
-      if (!sr.converged) {
-        ++not_converged;
-        if (first_nc < 0) first_nc = t;
-      }
-      for (auto& b : rec.breakages) {
-        std::string frags;
-        for (size_t k = 0; k < b.fragments.size(); ++k)
-          frags += (k ? " " : "") + std::to_string(b.fragments[k]);
-        out.breakage().row({t, static_cast<long long>(b.id), b.x, b.y, b.radius, b.generation,
-                            b.s1, b.s2, b.angle, frags});
-        ++breakages;
-        if (first_break < 0) first_break = t;
-      }
-      while (next_row < nrows && step_for_time(next_row * interval, dt) <= s) {
-        const bool pis = rec.has_piston;
-        const double area = w.width * w.thickness;
-        out.history().row({t, Cell::opt(pis, w.piston_y), Cell::opt(pis, rec.piston_force),
-                           Cell::opt(pis, rec.piston_force / area), rec.floor_force,
-                           rec.left_force, rec.right_force, Cell::opt(rec.rev.valid, rec.rev.sxx),
-                           Cell::opt(rec.rev.valid, rec.rev.syy), Cell::opt(rec.rev.valid, rec.rev.sxy),
-                           static_cast<long>(w.n()), rec.contacts, w.broken, w.mass(),
-                           w.kinetic_energy(), sr.iterations, sr.residual, sr.change,
-                           sr.converged ? 1 : 0, rec.info.penetration,
-                           rec.info.newton_ran ? rec.info.newton.iterations : 0});
-        ++next_row;
-      }
-      while (next_snap < static_cast<long>(snaps.size()) &&
-             step_for_time(snaps[next_snap], dt) <= s) {
-        const std::string stem = snapshot_name(snaps[next_snap]);
-        CsvFile g(out.partial() + "/snapshots/" + stem + ".grains.csv", schema().grains_columns);
-        for (size_t i = 0; i < w.n(); ++i)
-          g.row({static_cast<long long>(w.id[i]), static_cast<long long>(w.parent[i]),
-                 w.generation[i], w.x[i], w.y[i], w.r[i], w.body[i].vx, w.body[i].vy,
-                 w.body[i].w, w.sxx[i], w.syy[i], w.sxy[i]});
-        CsvFile c(out.partial() + "/snapshots/" + stem + ".contacts.csv",
-                  schema().contacts_columns);
-        for (auto& r : sim.contact_rows())
-          c.row({static_cast<long long>(r.i), static_cast<long long>(r.j), r.x, r.y, r.nx, r.ny,
-                 r.fn, r.ft});
-        g.close();
-        c.close();
-        Json sj = Json::object();
-        sj["requested"] = snaps[next_snap];
-        sj["time"] = t;
-        sj["file"] = stem;
-        snapshots.push_back(sj);
-        ++next_snap;
-      }
+      tally.count(rec, t, sim.stepper().contacts().size());
+      write_breakages(out, rec, t);
+      for (; next_row < nrows && step_for_time(next_row * interval, dt) <= s; ++next_row)
+        write_history_row(out, rec, sim.world(), t);
+      for (; next_snap < static_cast<long>(snaps.size()) &&
+             step_for_time(snaps[next_snap], dt) <= s; ++next_snap)
+        snapshots.push_back(write_snapshot(out, sim, snaps[next_snap], t));
+      progress.tick(s, t, tally.breakages);
       if (rec.info.certificate_ran && rec.info.certificate.infeasible) {
         infeasible = 1;
         status = "infeasible";
-        message = "step " + std::to_string(s) + " (t = " + py_repr(t) +
-                  " s) has no solution: " + rec.info.certificate.summary +
+        message = at(s, t) + " has no solution: " + rec.info.certificate.summary +
                   "; the run stopped there, nothing broke on it";
         break;
       }
-      if (!sr.converged && p.stop_on_not_converged) {
-        message = "step " + std::to_string(s) + " (t = " + py_repr(t) +
-                  " s) did not converge; the run stopped there (on_not_converged = \"stop\")";
+      if (!rec.info.solve.converged && p.stop_on_not_converged) {
+        message = at(s, t) + " did not converge; the run stopped there (on_not_converged = \"stop\")";
         break;
       }
     }
-    if (status == "ok" && not_converged > 0) {
+    progress.finish(steps_done, sim.time(), tally.breakages);
+    if (status == "ok" && tally.not_converged > 0) {
       status = "not_converged";
       if (message.empty())
-        message = std::to_string(not_converged) + " of " + std::to_string(steps_done) +
-                  " steps did not converge (first at t = " + py_repr(first_nc) +
+        message = std::to_string(tally.not_converged) + " of " + std::to_string(steps_done) +
+                  " steps did not converge (first at t = " + py_repr(tally.first_nc) +
                   " s); they are flagged converged = 0 in history.csv";
     }
-    if (tunnelled > 0)
-      warnings.push_back(std::to_string(tunnelled) + " contacts appeared already overlapping (worst " +
-                    fmt_g(worst_tunnel, 3) + " m): pairs missed by the alert distance");
+    if (tally.tunnelled > 0)
+      warnings.push_back(std::to_string(tally.tunnelled) +
+                         " contacts appeared already overlapping (worst " +
+                         fmt_g(tally.worst_tunnel, 3) + " m): pairs missed by the alert distance");
     meta["steps"] = steps_done;
     meta["simulated_time"] = sim.time();
     meta["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     meta["status"] = status;
-    Json fs = Json::object();
-    fs["not_converged"] = not_converged;
-    fs["unstable"] = unstable;
-    fs["infeasible"] = infeasible;
-    meta["failed_steps"] = fs;
+    meta["failed_steps"] = {{"not_converged", tally.not_converged}, {"unstable", unstable},
+                            {"infeasible", infeasible}};
     meta["message"] = message;
     meta["warnings"] = warnings;
     meta["snapshots"] = snapshots;
-    Json st = Json::object();
-    st["breakages"] = breakages;
-    st["first_breakage_time"] = first_break >= 0 ? Json(first_break) : Json();
-    st["first_not_converged_time"] = first_nc >= 0 ? Json(first_nc) : Json();
-    st["max_penetration"] = max_pen;
-    st["gauss_seidel_iterations"] = total_iterations;
-    st["mean_iterations_per_step"] =
-        steps_done ? static_cast<double>(total_iterations) / static_cast<double>(steps_done) : 0.0;
-    st["contact_sweeps"] = contact_sweeps;
-    Json by = Json::object();
-    const char* names[3] = {"converged", "jam_detected", "iteration_cap"};
-    for (int k = 0; k < 3; ++k) {
-      Json e = Json::object();
-      e["steps"] = endings[k].steps;
-      e["sweeps"] = endings[k].sweeps;
-      e["contact_sweeps"] = endings[k].contact_sweeps;
-      by[names[k]] = e;
-    }
-    st["solves"] = by;
-    Json nw = Json::object();
-    nw["steps"] = newton_steps;
-    nw["converged"] = newton_converged;
-    nw["iterations"] = newton_iterations;
-    st["newton"] = nw;
-    st["breakage_checks_skipped_unconverged"] = checks_skipped;
-    st["grains"] = static_cast<long>(sim.world().n());
-    st["mass"] = sim.world().mass();
-    meta["stats"] = st;
-    // Wall-clock measurements (with wall_seconds and started, the only fields that differ
-    // between two runs of the same scene).
-    Json tm = Json::object();
-    tm["solve_seconds"] = solve_seconds;
-    tm["gs_ns_per_contact_sweep"] = contact_sweeps > 0 ? 1e9 * solve_seconds / contact_sweeps : 0.0;
-    Json bys = Json::object();
-    for (int k = 0; k < 3; ++k) bys[names[k]] = endings[k].seconds;
-    tm["newton_seconds"] = newton_seconds;  // (before the nested object: tests mask timing)
-    tm["solve_seconds_by_ending"] = bys;
-    meta["timing"] = tm;
+    meta["stats"] = tally.stats(sim.world(), steps_done);
+    meta["timing"] = tally.timing();
     if (signal_seen || (signal_seen = interrupt_signal())) {
       if (message.empty() || status != "ok")
         message = std::string("interrupted by ") + signal_name(signal_seen) + " at the end; " + message;
