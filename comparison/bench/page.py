@@ -3,21 +3,11 @@
 It links the CSVs beside it (bench/*.csv) by relative paths; the main report can link
 or embed it. Tables are drawn from the same part results as the charts and summary.json.
 """
-import base64
 import html
 import math
 from pathlib import Path
 
-CSS = """
-body{font-family:sans-serif;max-width:1250px;margin:1em auto;padding:0 1em;color:#222}
-h1{font-size:1.5em} h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.6em}
-table{border-collapse:collapse;font-size:.85em;margin:.6em 0}
-td,th{border:1px solid #ccc;padding:.2em .5em;text-align:right}
-th{background:#f0f0f0} td.l,th.l{text-align:left}
-img{max-width:100%;border:1px solid #eee} .note{color:#555;font-size:.9em}
-.bad{background:#f8d7da} .good{background:#d4edda} code{background:#f4f4f4;padding:0 .2em}
-"""
-
+from ..report.html import img, page, table
 
 def _v(x, fmt="{:.3g}", unit=""):
     if x is None:
@@ -36,21 +26,13 @@ def _pct(x):
 
 
 def _table(head, rows, left=(0,)):
-    out = ["<table><tr>" + "".join(f"<th class='{'l' if k in left else ''}'>{html.escape(h)}</th>"
-                                   for k, h in enumerate(head)) + "</tr>"]
-    for r in rows:
-        # a cell is its HTML, or (class, HTML) for a marked cell (good / bad)
-        out.append("<tr>" + "".join(
-            f"<td class='{c[0]}'>{c[1]}</td>" if isinstance(c, tuple)
-            else f"<td class='{'l' if k in left else ''}'>{c}</td>" for k, c in enumerate(r)) + "</tr>")
-    return "\n".join(out) + "</table>"
+    """A number table (report/html.py): a cell is its HTML, or (class, HTML) for a marked one."""
+    return table([html.escape(h) for h in head], rows, left=left)
 
 
 def _img(path, alt):
-    if not path or not Path(path).is_file():
-        return f"<p class='note'>({html.escape(alt)}: no figure)</p>"
-    b = base64.b64encode(Path(path).read_bytes()).decode()
-    return f"<p><img alt='{html.escape(alt)}' src='data:image/png;base64,{b}'></p>"
+    return "<p>" + img(Path(path).read_bytes() if path and Path(path).is_file() else None,
+                       alt) + "</p>"
 
 
 def _csv(name):
@@ -105,9 +87,7 @@ def _targets(tg):
 
 
 def write(path, results, summ, machine, figs):
-    h = [f"<!doctype html><html><head><meta charset='utf-8'><title>Benchmarks</title>"
-         f"<style>{CSS}</style></head><body>"]
-    h.append("<h1>Benchmarks: the speed targets, speed against accuracy, stability, scaling, Siconos peer</h1>")
+    h = []
     v = machine.get("versions", {})
     h.append(f"<p class='note'>Mode <b>{html.escape(str(summ.get('mode')))}</b>, "
              f"{html.escape(str(machine.get('date')))}, host {html.escape(str(machine.get('host')))}: "
@@ -330,5 +310,5 @@ def write(path, results, summ, machine, figs):
             for f in _figs(figs, "siconos"):
                 h.append(_img(f, "siconos"))
             h.append(f"<p class='note'>Data: {_csv('siconos_peer')}, {_csv('siconos_peer_ratios')}.</p>")
-    h.append("</body></html>")
-    Path(path).write_text("\n".join(h))
+    Path(path).write_text(page("Benchmarks: the speed targets, speed against accuracy, "
+                               "stability, scaling, Siconos peer", "", "\n".join(h)))
