@@ -49,6 +49,20 @@ class Scene:
     def name(self):
         return self.values["name"]
 
+    def snapshot_schedule(self):
+        """The times of the run's snapshots: snapshot_times and k * snapshot_interval,
+        k = 0..floor(duration/snapshot_interval), one per file name (%.6f), increasing
+        (dem2d's run.cpp snapshot_schedule does the same)."""
+        times = list(self.values.get("snapshot_times", []))
+        iv = self.values.get("snapshot_interval")
+        if iv:
+            stems = {f"{t:.6f}" for t in times}
+            for k in range(int(math.floor(self.values["duration"] / iv + 1e-9)) + 1):
+                if f"{k * iv:.6f}" not in stems:
+                    stems.add(f"{k * iv:.6f}")
+                    times.append(k * iv)
+        return sorted(times)
+
 
 def _is_number(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool)
@@ -192,6 +206,13 @@ def _check_limits(values, rules, err):
             raise err("snapshot_times", f"item {i}: expected a time whose file name (%.6f) "
                       f"differs from item {i - 1}'s, got {show(snaps[i])} (both "
                       f"{snaps[i]:.6f})")
+    if "duration" in values and "snapshot_interval" in values:
+        q = values["duration"] / values["snapshot_interval"]
+        n = len(snaps) + (math.floor(q + 1e-9) + 1.0 if q < 1e300 else math.inf)
+        if n > rules["max_snapshots"]:
+            raise err("snapshot_interval", f"expected at most {rules['max_snapshots']} "
+                      f"snapshots (len(snapshot_times) + floor(duration/snapshot_interval) "
+                      f"+ 1), got {show(float(n))}")
     if "duration" in values and "output_interval" in values:
         rows = math.floor(values["duration"] / values["output_interval"] + 1e-9) + 1.0 \
             if values["duration"] / values["output_interval"] < 1e300 else math.inf

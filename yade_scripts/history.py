@@ -29,7 +29,7 @@ class Schedule:
         interval, duration = scene["output_interval"], scene["duration"]
         kmax = int(math.floor(duration / interval + ROUND))
         self.rows = [k * interval for k in range(kmax + 1)]
-        self.snaps = list(scene.get("snapshot_times", []))
+        self.snaps = scene.snapshot_schedule()
         self.i_row = self.i_snap = 0
 
     @property

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <sys/utsname.h>
 #include <thread>
 
@@ -206,6 +207,23 @@ Json write_snapshot(RunWriter& out, Simulation& sim, double requested, double t)
   return {{"requested", requested}, {"time", t}, {"file", stem}};
 }
 
+// snapshot_times and k * snapshot_interval, k = 0..floor(duration/snapshot_interval), one
+// per file name (%.6f), increasing (comparison/scene.py Scene.snapshot_schedule).
+std::vector<double> snapshot_schedule(const Scene& sc) {
+  std::vector<double> times;
+  for (auto& v : sc.values.at("snapshot_times").arr) times.push_back(v.as_double());
+  if (sc.has("snapshot_interval")) {
+    const double iv = sc.num("snapshot_interval");
+    std::set<std::string> stems;
+    for (double t : times) stems.insert(snapshot_name(t));
+    const long kmax = static_cast<long>(std::floor(sc.num("duration") / iv + 1e-9));
+    for (long k = 0; k <= kmax; ++k)
+      if (stems.insert(snapshot_name(k * iv)).second) times.push_back(k * iv);
+  }
+  std::sort(times.begin(), times.end());
+  return times;
+}
+
 std::string at(long s, double t) {
   return "step " + std::to_string(s) + " (t = " + py_repr(t) + " s)";
 }
@@ -241,8 +259,7 @@ int run_command(const RunOptions& o) {
   const long nsteps = std::max(1L, static_cast<long>(steps_wanted));
   // History rows k = 0..floor(duration/interval) (1e-9 guards 0.04/1e-4 = 399.999...).
   const long nrows = static_cast<long>(std::floor(duration / interval + 1e-9)) + 1;
-  std::vector<double> snaps;
-  for (auto& v : sc.values.at("snapshot_times").arr) snaps.push_back(v.as_double());
+  const std::vector<double> snaps = snapshot_schedule(sc);
 
   Json meta = run_head(sc, dt);
   const std::vector<std::string> extra = {"iterations", "residual", "change", "converged",

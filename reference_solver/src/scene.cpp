@@ -253,7 +253,18 @@ void check_limits(const Values& values, const Schema& s, const Ctx& c) {
                                      std::to_string(i - 1) + "'s, got " + show(a[i]) + " (both " +
                                      stem(a[i].as_double()) + ")");
   }
-  auto d = values.find("duration"), iv = values.find("output_interval");
+  auto d = values.find("duration"), si = values.find("snapshot_interval");
+  if (d != values.end() && si != values.end()) {
+    const double q = d->second.as_double() / si->second.as_double();
+    const double have = st != values.end() && st->second.kind == Value::Kind::Array
+                            ? static_cast<double>(st->second.arr.size()) : 0.0;
+    const double n = have + (q < 1e300 ? std::floor(q + 1e-9) + 1.0 : HUGE_VAL);
+    if (n > static_cast<double>(s.max_snapshots))
+      c.fail("snapshot_interval", "expected at most " + std::to_string(s.max_snapshots) +
+                                      " snapshots (len(snapshot_times) + floor(duration/snapshot_interval) + 1), got " +
+                                      show(Value::number(n)));
+  }
+  auto iv = values.find("output_interval");
   if (d != values.end() && iv != values.end()) {
     const double q = d->second.as_double() / iv->second.as_double();
     const double rows = q < 1e300 ? std::floor(q + 1e-9) + 1.0 : HUGE_VAL;

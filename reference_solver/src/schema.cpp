@@ -115,6 +115,7 @@ Schema parse_schema(const std::string& text) {
   s.overlap_tolerance = rules->find("overlap_tolerance")->as_double();
   s.wall_tolerance = rules->find("wall_tolerance")->as_double();
   s.max_history_rows = rules->find("max_history_rows")->i;
+  s.max_snapshots = rules->find("max_snapshots")->i;
   s.max_steps = rules->find("max_steps")->as_double();
   s.name_characters = rules->find("name_characters")->s;
   s.name_max_length = rules->find("name_max_length")->i;

@@ -42,7 +42,7 @@ struct Schema {
   std::vector<Key> keys;      // declaration order
   std::vector<Table> tables;  // "" first, then declaration order
   double overlap_tolerance = 0, wall_tolerance = 0;
-  long long max_history_rows = 0, name_max_length = 0;
+  long long max_history_rows = 0, name_max_length = 0, max_snapshots = 0;
   double max_steps = 0;
   std::string name_characters;
   std::map<std::string, std::vector<Fragment>> patterns;
