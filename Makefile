@@ -10,7 +10,7 @@ JOBS   ?= 2
 
 # python3-siconos: the peer solver; a test checks that Siconos reads dem2d's problem dumps.
 DEBS       := yade python3-numpy python3-scipy python3-pandas python3-matplotlib \
-              python3-pytest python3-tqdm python3-siconos python3-dask python3-distributed \
+              python3-pytest python3-pytest-xdist python3-tqdm python3-siconos python3-dask python3-distributed \
               python3-vtk9 python3-hypothesis python3-jinja2 chromium cmake g++ make \
               libtomlplusplus-dev libgtest-dev libeigen3-dev libglpk-dev nlohmann-json3-dev libssl-dev
 
@@ -50,7 +50,7 @@ verify: build
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
-	$(PYTHON) -m pytest tests -q
+	$(PYTHON) -m pytest tests -q -n $(JOBS) --dist loadfile
 
 # libFuzzer + AddressSanitizer on the scene and grains loaders (FUZZ_SECONDS, default 10
 # minutes); new inputs go to $(BUILD)-fuzz/corpus, the seeds are reference_solver/fuzz/corpus.

@@ -95,7 +95,7 @@ def test_runner_opens_no_listening_port(tmp_path):
     assert eng.unavailable() is None, eng.unavailable()
     out = tmp_path / "column"
     partial = tmp_path / "column.partial"
-    cmd = eng.command(COLUMN, out, ["duration=0.2", "output_interval=0.01", "snapshot_times=[]"])
+    cmd = eng.command(COLUMN, out, ["duration=0.03", "output_interval=0.005", "snapshot_times=[]"])
     p = subprocess.Popen(cmd, env=eng.env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                          text=True)
     seen, polls, after = watch(p, settle=partial.exists)

@@ -26,22 +26,26 @@ from comparison.scene import load_scene
 REPO = Path(__file__).resolve().parent.parent
 STUDY = REPO / "scenes" / "oedometer32.toml"
 PROBE_EVERY = 200
+# A stiffer press than the study's, so that grains break early: breakages at 1.0, 8.2 and
+# 9.3 ms, a fragment at 9.4 (3e6 N/m).
+STIFFNESS, DURATION = 3e6, 0.0095
 
 SCRIPT = r'''
 import json, math, sys
 import numpy as np
 from yade_scripts import boot
 from comparison.scene import load_scene
-scene_file, result, mode, every, *sets = sys.argv[1:]
+scene_file, result, every, *sets = sys.argv[1:]
 scene = load_scene(scene_file, sets)
 boot.import_yade(1)
 from yade import O, utils
 from yade_scripts import breakage as bk, stress as st, window_feed as wf
 from yade_scripts.stress_window import window_steps
 from yade_scripts.simulation import Run
-SHRINK = 0.8 if mode.startswith("mutate") else 1.0
 TAU = scene["stress_window"]
+MUTANTS = ("mutate", "mutate_bound")     # the screen's index, or its pre-bound, 20 % low
 res = {"states": 0, "tested": 0, "missed": [], "not_tight": [], "f_max": 0.0,
+       "missed_mutate": [], "missed_mutate_bound": [],
        "mean_err": 0.0, "reader_differs": 0, "spin_differs": 0, "breakages_seen": 0,
        "dt_values": []}
 record = []          # per pushed step: (dt, {gid: [sxx, syy, sxy]})
@@ -84,13 +88,13 @@ def push(self, dt, step_id):
         del record[:-3000]
 wf.WindowFeed.push = push
 
-def screen(brk, feed, scale, shrink=1.0):
+def screen(brk, feed, scale, mutant=None):
     brk.sigma_t, brk.sigma_c = keep[0] * scale, keep[1] * scale
     brk.refresh()
-    if mode == "mutate_bound":             # a pre-bound 20 % low
-        brk.bound *= shrink
-    else:                                  # an index 20 % low
-        brk.mix *= shrink
+    if mutant == "mutate_bound":           # a pre-bound 20 % low
+        brk.bound *= 0.8
+    elif mutant == "mutate":               # an index 20 % low
+        brk.mix *= 0.8
     return set(int(feed.gids[c]) for c in brk.screen(feed))
 
 def probe(brk, feed):
@@ -118,10 +122,13 @@ def probe(brk, feed):
             continue
         res["tested"] += 1
         res["f_max"] = max(res["f_max"], F)
-        if gid not in screen(brk, feed, F, SHRINK):
+        if gid not in screen(brk, feed, F):
             res["missed"].append([float(O.time), int(gid), F])
-        if SHRINK == 1.0 and gid in screen(brk, feed, F * (1 + 1e-7)):
+        if gid in screen(brk, feed, F * (1 + 1e-7)):
             res["not_tight"].append([float(O.time), int(gid), F])
+        for m in MUTANTS:
+            if gid not in screen(brk, feed, F, m):
+                res["missed_" + m].append([float(O.time), int(gid), F])
     brk.sigma_t, brk.sigma_c = keep
     brk.refresh()
 
@@ -148,24 +155,25 @@ def touching_piston():
     return "piston.gap=0.0002"
 
 
-def probe_run(tmp_path, mode, duration, every, *sets):
+@pytest.fixture(scope="module")
+def probed(tmp_path_factory):
+    """One probed run serves every test here (the screen, its tightness, its mutants)."""
     engine = YadeEngine()
     why = engine.unavailable()
     if why:
         pytest.fail(f"the yade engine must be available: {why}")
-    result = tmp_path / f"{mode}.json"
-    cmd = ["/usr/bin/python3", "-c", SCRIPT, str(STUDY), str(result), mode, str(every),
-           f"duration={duration}", "snapshot_times=[]", touching_piston(),
-           # a stiffer press than the study's: breakages at 1.0, 8.2 and 9.3 ms, a fragment at 9.4
-           "piston.stiffness=3e6", "fragmentation.max_generation=3", *sets]
+    result = tmp_path_factory.mktemp("screen") / "probe.json"
+    cmd = ["/usr/bin/python3", "-c", SCRIPT, str(STUDY), str(result), str(PROBE_EVERY),
+           f"duration={DURATION}", "snapshot_times=[]", touching_piston(),
+           f"piston.stiffness={STIFFNESS}", "fragmentation.max_generation=3"]
     p = subprocess.run(cmd, env=engine.env(), capture_output=True, text=True, timeout=1200,
                        cwd=REPO)
     assert p.returncode == 0, p.stderr[-3000:]
     return json.loads(result.read_text())
 
 
-def test_window_means_and_screen_on_real_states(tmp_path):
-    r = probe_run(tmp_path, "check", 0.0095, PROBE_EVERY)
+def test_window_means_and_screen_on_real_states(probed):
+    r = probed
     assert r["states"] >= 30 and r["tested"] >= 300, r
     assert r["breakages_seen"] >= 2 and len(r["dt_values"]) >= 3, r   # follow, set_step, K grew
     assert r["f_max"] >= 1.0                          # breaking states were probed
@@ -179,7 +187,5 @@ def test_window_means_and_screen_on_real_states(tmp_path):
 
 
 @pytest.mark.parametrize("mode", ["mutate", "mutate_bound"])
-def test_a_screen_that_underestimates_is_caught(tmp_path, mode):
-    r = probe_run(tmp_path, mode, 0.002, 50)
-    assert r["tested"] >= 100
-    assert len(r["missed"]) > 0
+def test_a_screen_that_underestimates_is_caught(probed, mode):
+    assert len(probed["missed_" + mode]) > 0
