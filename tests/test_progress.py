@@ -14,10 +14,10 @@ def _cmd(out, sets=SETS):
             str(out), *sets]
 
 
-def test_a_terminal_gets_a_progress_bar(tmp_path):
+def _on_a_terminal(cmd, env, timeout=120):
+    """(exit status, everything written) of cmd run with a pseudo-terminal as stdout/stderr."""
     master, slave = pty.openpty()
-    p = subprocess.Popen(_cmd(tmp_path / "r", LONGER), stdout=slave, stderr=slave, cwd=REPO,
-                         env=dict(os.environ, PROGRESS_DELAY="0"))
+    p = subprocess.Popen(cmd, stdout=slave, stderr=slave, cwd=REPO, env=env)
     os.close(slave)
     out = b""
     while True:
@@ -29,8 +29,12 @@ def test_a_terminal_gets_a_progress_bar(tmp_path):
             break
         out += data
     os.close(master)
-    assert p.wait(60) == 0
-    text = out.decode()
+    return p.wait(timeout), out.decode(errors="replace")
+
+
+def test_a_terminal_gets_a_progress_bar(tmp_path):
+    code, text = _on_a_terminal(_cmd(tmp_path / "r", LONGER), dict(os.environ, PROGRESS_DELAY="0"))
+    assert code == 0
     assert "reference run:" in text and "row/s" in text and "breakages" in text, text
     assert "\r" in text
     assert "reference: exit 0" in text.splitlines()[-1], text
@@ -71,23 +75,9 @@ def _direct_env(engine, **extra):
 
 @pytest.mark.parametrize("engine", ENGINES)
 def test_an_engine_run_directly_draws_its_bar_on_a_terminal(engine, tmp_path):
-    master, slave = pty.openpty()
-    p = subprocess.Popen(argv(engine, tmp_path / "r", ["duration=0.004", "snapshot_times=[]"]),
-                         stdout=slave, stderr=slave, cwd=REPO,
-                         env=_direct_env(engine, PROGRESS_DELAY="0"))
-    os.close(slave)
-    out = b""
-    while True:
-        try:
-            data = os.read(master, 4096)
-        except OSError:
-            break
-        if not data:
-            break
-        out += data
-    os.close(master)
-    assert p.wait(120) == 0
-    text = out.decode(errors="replace")
+    code, text = _on_a_terminal(argv(engine, tmp_path / "r", ["duration=0.004", "snapshot_times=[]"]),
+                                _direct_env(engine, PROGRESS_DELAY="0"))
+    assert code == 0
     assert LABEL[engine] in text and "breakages" in text and "\r" in text, text
 
 
