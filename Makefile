@@ -12,7 +12,7 @@ JOBS   ?= 2
 DEBS       := yade python3-numpy python3-scipy python3-pandas python3-matplotlib \
               python3-pytest python3-pytest-xdist python3-tqdm python3-siconos python3-dask python3-distributed \
               python3-vtk9 python3-hypothesis python3-jinja2 chromium cmake g++ make \
-              libtomlplusplus-dev libgtest-dev libeigen3-dev libglpk-dev nlohmann-json3-dev libssl-dev
+              libtomlplusplus-dev libgtest-dev libeigen3-dev libsuitesparse-dev libglpk-dev nlohmann-json3-dev libssl-dev
 
 export PYTHON
 

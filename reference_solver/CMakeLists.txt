@@ -17,7 +17,13 @@ find_package(tomlplusplus REQUIRED)   # Debian libtomlplusplus-dev (compiled lib
 find_package(GTest REQUIRED)          # Debian libgtest-dev
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # Debian libssl-dev: run.json's SHA-256
 find_package(nlohmann_json 3 REQUIRED)  # Debian nlohmann-json3-dev: run.json
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # Debian libeigen3-dev: sparse LU of Newton's step
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # Debian libeigen3-dev: Newton's sparse algebra
+# SuiteSparse's KLU (Debian libsuitesparse-dev, no CMake config there): Newton's sparse LU.
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+foreach(lib klu amd colamd btf suitesparseconfig)
+  find_library(SUITESPARSE_${lib} ${lib} REQUIRED)
+  list(APPEND KLU_LIBRARIES ${SUITESPARSE_${lib}})
+endforeach()
 # GLPK (Debian libglpk-dev) has no CMake config: the LP of the infeasibility certificate.
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)
@@ -49,6 +55,8 @@ target_link_libraries(dem2d_core PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen
                       nlohmann_json::nlohmann_json OpenSSL::Crypto)
 target_include_directories(dem2d_core PRIVATE ${GLPK_INCLUDE_DIR})
 target_link_libraries(dem2d_core PRIVATE ${GLPK_LIBRARY})
+target_include_directories(dem2d_core PUBLIC ${KLU_INCLUDE_DIR})
+target_link_libraries(dem2d_core PUBLIC ${KLU_LIBRARIES})
 
 add_executable(dem2d src/main.cpp)
 target_link_libraries(dem2d PRIVATE dem2d_core)

@@ -1,6 +1,6 @@
 #include "newton_core.hpp"
 
-#include <Eigen/SparseLU>
+#include <Eigen/KLUSupport>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -86,9 +86,10 @@ class StepSolver {
     }
     ColMatrix J(2 * na, 2 * na);
     J.setFromTriplets(trip_.begin(), trip_.end());
-    // COLAMD: measured 11x faster than AMD on A + A^T here (727 contacts: 11 ms a step).
-    lu_.analyzePattern(J);
-    lu_.factorize(J);
+    // SuiteSparse's KLU (BTF, AMD, partial pivoting): the same iterates as Eigen's
+    // SparseLU with COLAMD on the dumped steps of a 40-disc run after fragmentation
+    // (about 470 contacts), in 0.55x its time (reference_solver/README.md).
+    lu_.compute(J);
     if (lu_.info() != Eigen::Success) return false;
     const Eigen::VectorXd x = lu_.solve(Eigen::Map<const Eigen::VectorXd>(rhs_.data(), 2 * na));
     for (int a = 0; a < m; ++a)
@@ -105,7 +106,7 @@ class StepSolver {
   std::vector<int> idx_;
   std::vector<double> rhs_;
   std::vector<Eigen::Triplet<double>> trip_;
-  Eigen::SparseLU<ColMatrix, Eigen::COLAMDOrdering<int>> lu_;
+  Eigen::KLU<ColMatrix> lu_;
 };
 
 }  // namespace

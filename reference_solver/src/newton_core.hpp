@@ -5,7 +5,7 @@
 //  1. linearise Phi at r: per contact the regime of z = r - rho u^ and the blocks A, B;
 //  2. separated contacts (A = I, B = 0) take d_a = -r_a; the others solve the reduced
 //     system (A + B (W + eps Delta))_AA d_A = -Phi_A - (B W)_AS d_S with sparse LU
-//     (Eigen SparseLU, COLAMD), Delta = diag(W_nn) per contact so that eps is relative.
+//     (SuiteSparse KLU through Eigen), Delta = diag(W_nn) per contact so that eps is relative.
 //     In a hyperstatic packing W is singular (self-stresses, W d = 0) and so is J on the
 //     sticking contacts; the proximal term makes the system regular and picks the step
 //     with the least change along those directions (regularised Newton for non-isolated
