@@ -51,12 +51,6 @@ double now() {
 
 Stepper::~Stepper() = default;
 
-namespace {
-// Threads pay from about this many contacts (a barrier per colour and sweep costs
-// about a microsecond; measured in `make bench`, part scaling).
-constexpr std::size_t kThreadsFrom = 20000;
-}  // namespace
-
 // The step, stage by stage (the order above, as code).
 StepInfo Stepper::step(double t, bool timing) {
   StepInfo info;
@@ -230,8 +224,10 @@ void Stepper::solve(StepInfo& info) {
   o.order = p_.order;
   o.isa = p_.scalar ? Isa::Scalar : best_isa();
   if (p_.order == SolveOrder::Coloured) {
-    const int want = p_.threads > 0 ? p_.threads
-                                    : (cs.size() >= kThreadsFrom ? 2 : 1);
+    // 0 is one thread: measured, two ran a sweep at 0.74-0.88x the speed of one on
+    // 10^3-10^5 contacts (a barrier per colour and sweep, bodies scattered by the colour
+    // order; `make bench`, part kernel, 2026-12-20).
+    const int want = p_.threads > 0 ? p_.threads : 1;
     if (want > 1 && (!team_ || team_->size() != want)) team_ = std::make_unique<ThreadTeam>(want);
     o.team = want > 1 ? team_.get() : nullptr;
   }
