@@ -36,7 +36,9 @@ Progress::Progress(long steps, double duration) : steps_(steps), duration_(durat
 }
 
 void Progress::tick(long step, double t, long breakages) {
-  if ((!tty_ && !plain_) || (step & 63) != 0) return;
+  // Every step: a clock read (~25 ns) is nothing beside a step, and a large scene's few
+  // long steps (29 929 grains: 4 s each) would otherwise never show a line.
+  if (!tty_ && !plain_) return;
   const auto now = Clock::now();
   const double since = std::chrono::duration<double>(now - last_).count();
   const double total = std::chrono::duration<double>(now - t0_).count();
@@ -55,7 +57,7 @@ void Progress::draw(long step, double t, long breakages, bool last) {
   const double eta = rate > 0 ? (steps_ - step) / rate : 0.0;
   char line[160];
   std::snprintf(line, sizeof line,
-                "dem2d run: %3.0f%% t = %.4g/%.4g s, %.0f steps/s, %ld breakages, %s %.0f s",
+                "dem2d run: %3.0f%% t = %.4g/%.4g s, %.3g steps/s, %ld breakages, %s %.0f s",
                 100.0 * step / (steps_ > 0 ? steps_ : 1), t, duration_, rate, breakages,
                 last ? "took" : "ETA", last ? wall : eta);
   if (tty_)
