@@ -84,9 +84,10 @@ def test_two_grains_far_apart_run_in_bounded_memory(engine, tmp_path):
 
 
 @pytest.mark.parametrize("engine", ENGINES)
-def test_masses_beyond_double_range_are_not_a_traceback(engine, tmp_path):
-    r = run(engine, tmp_path / "r", ["material.density=1e308", "thickness=1e308",
-                                     "duration=2e-4", "snapshot_times=[]"])
+def test_an_absurd_density_is_not_a_traceback(engine, tmp_path):
+    # (thickness = 1e308 is refused by the schema since YADE crashed on it: invalid_scenes/)
+    r = run(engine, tmp_path / "r", ["material.density=1e308", "duration=2e-4",
+                                     "snapshot_times=[]"])
     assert "Traceback" not in r.stderr
     if r.returncode == 2:                # YADE: cannot build the bodies
         _bad_input(r, tmp_path, "YADE cannot build the scene")
