@@ -5,7 +5,8 @@ steps that Gauss-Seidel leaves unconverged in the stepper at the default toleran
 residual and agree on the piston's total normal impulse (reactions are not unique in a
 hyperstatic packing: never compared raw). Siconos: fc2d_lexicolemke (a pivoting method:
 exact up to round-off on these sizes). The W-form certificate finds no ray: the normal
-problem of both steps is feasible."""
+problem of both steps is feasible. The third stage, Lemke on the LCP form
+(`local-solve --lemke`), solves both from r = 0 to round-off, as Siconos's does."""
 import json
 import subprocess
 
@@ -75,3 +76,25 @@ def test_newton_and_siconos_agree_on_a_stalled_oedometer_step(dumps, step, tmp_p
         assert fc2d.residual(prob, r_sic) < 10 * TOL, solver
         p_sic = r_sic[0::2][piston].sum()
         assert abs(p_ours - p_sic) <= 1e-4 * abs(p_sic), (solver, p_ours, p_sic)
+
+
+@pytest.mark.parametrize("step", STEPS)
+def test_lemke_alone_solves_a_stalled_oedometer_step_as_siconos_does(dumps, step, tmp_path):
+    """The third stage (pivoting.hpp) from r = 0, no sweeps and no Newton: exact to
+    round-off, and the same piston impulse as Siconos's fc2d_lexicolemke."""
+    dump = dumps / f"step{step}.fc2d.dat"
+    pairs = json.loads((dumps / f"step{step}.fc2d.dat.json").read_text())["pairs"]
+    prob = fc2d.read(dump)
+    piston = np.array([j == -4 for _, j in pairs])
+    ours = subprocess.run([str(DEM2D), "local-solve", str(dump), "--tolerance", "1e-9",
+                           "--max-iterations", "0", "--lemke", "--out", str(tmp_path / "r.csv")],
+                          capture_output=True, text=True)
+    assert ours.returncode == 0 and "converged" in ours.stdout, ours.stdout + ours.stderr
+    assert " pivots, " in ours.stdout
+    rr = pd.read_csv(tmp_path / "r.csv")
+    r_ours = np.column_stack([rr["rn"], rr["rt"]]).ravel()
+    assert fc2d.residual(prob, r_ours) <= 1e-9
+    assert fc2d.dem2d_residual(prob, r_ours) <= 1e-9
+    r_sic = siconos(prob, "lemke", 1e-9)
+    p_ours, p_sic = r_ours[0::2][piston].sum(), r_sic[0::2][piston].sum()
+    assert abs(p_ours - p_sic) <= 1e-8 * abs(p_sic), (p_ours, p_sic)

@@ -35,7 +35,7 @@ int usage() {
       "                  [--newton | --newton-only] [--newton-max-iterations N] [--newton-gamma G]\n"
       "                  [--newton-reg F] [--newton-reg-min E] [--newton-reg-max E]\n"
       "                  [--newton-fallback-sweeps K] [--newton-nonmonotone M] [--newton-stall S]\n"
-      "                  [--newton-line-search L] [--certificate]\n"
+      "                  [--newton-line-search L] [--lemke] [--certificate]\n"
       "       dem2d --version\n"
       "exit status: 0 ok, 2 bad input, 3 unstable / not converged (run), not at rest (pack),\n"
       "             tolerance not reached (local-solve), 4 not reached and proven infeasible\n"

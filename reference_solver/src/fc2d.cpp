@@ -20,6 +20,7 @@
 #include "certificate.hpp"
 #include "fc2d_newton.hpp"
 #include "json.hpp"
+#include "pivoting.hpp"
 #include "pyfmt.hpp"
 
 namespace dem2d {
@@ -373,13 +374,19 @@ LocalSolveResult local_solve(const Fc2dProblem& p, const LocalSolveOptions& o) {
     k.tolerance = o.tolerance;
     res.newton = fc2d_newton(p, res.r, k, o.gamma);
   }
+  if (o.lemke && res.finite && !(both(res.r) <= o.tolerance)) {
+    const FcLemke lk = fc2d_lemke(fc_system(p));
+    res.lemke_pivots = lk.pivots;
+    res.lemke_solved = lk.solved;
+    if (lk.solved) res.r = lk.r;
+  }
   res.residual = fc2d_residual(p, res.r, &res.u);
-  if (newton) {
+  if (newton || o.lemke) {
     res.w_residual = fc2d_w_residual(p, res.r);
     res.finite = res.finite && std::isfinite(res.residual);
   }
   res.converged = res.finite && res.residual <= o.tolerance &&
-                  (!newton || res.w_residual <= o.tolerance);
+                  (!(newton || o.lemke) || res.w_residual <= o.tolerance);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }
@@ -401,6 +408,7 @@ int local_solve_command(const std::vector<std::string>& a) {
       else if (a[k] == "--anderson") o.anderson = std::stoi(val());
       else if (a[k] == "--newton") o.newton = true;
       else if (a[k] == "--newton-only") o.newton_only = true;
+      else if (a[k] == "--lemke") o.lemke = true;
       else if (a[k] == "--newton-max-iterations") o.newton_knobs.max_iterations = std::stoi(val());
       else if (a[k] == "--newton-gamma") o.newton_knobs.gamma = std::stod(val());
       else if (a[k] == "--newton-reg") o.newton_knobs.reg_factor = std::stod(val());
@@ -426,8 +434,11 @@ int local_solve_command(const std::vector<std::string>& a) {
       std::cout << r.newton.iterations << " Newton iterations (" << r.newton.factorizations
                 << " factorisations, " << r.newton.line_search_failures << " line-search failures, "
                 << r.newton.restarts << " restarts, " << fmt_g(r.newton.seconds, 4) << " s), ";
+    if (r.lemke_pivots >= 0)
+      std::cout << "Lemke " << r.lemke_pivots << " pivots"
+                << (r.lemke_solved ? "" : " (no solution found)") << ", ";
     std::cout << fmt_g(r.seconds, 4) << " s, residual " << fmt_g(r.residual, 4);
-    if (o.newton || o.newton_only) std::cout << " (W-form " << fmt_g(r.w_residual, 4) << ")";
+    if (o.newton || o.newton_only || o.lemke) std::cout << " (W-form " << fmt_g(r.w_residual, 4) << ")";
     std::cout << " (tolerance " << fmt_g(o.tolerance, 3) << "): "
               << (r.converged ? "converged"
                               : (r.finite ? "DID NOT reach the tolerance" : "DIVERGED (NaN/Inf)"))

@@ -34,6 +34,7 @@ struct LocalSolveOptions {
   int anderson = 0;  // Anderson memory (anderson.hpp), as engine.reference.anderson_memory
   bool newton = false;       // semismooth Newton (fc2d_newton.hpp) if Gauss-Seidel does not converge
   bool newton_only = false;  // Newton from r = 0, no Gauss-Seidel
+  bool lemke = false;        // then lexicographic Lemke (pivoting.hpp) if still unconverged
   NewtonKnobs newton_knobs;  // its tolerance is `tolerance`
 };
 struct LocalSolveResult {
@@ -42,6 +43,8 @@ struct LocalSolveResult {
   double w_residual = 0;  // fc2d_w_residual at the end (computed with newton / newton_only)
   bool converged = false, finite = true;
   NewtonResult newton;  // iterations 0 when Newton did not run
+  int lemke_pivots = -1;  // -1 when Lemke did not run
+  bool lemke_solved = false;
   std::vector<double> r, u;
 };
 // Shared residual with rho = 1: ||r - P_K(r - u^)|| / max(||q||, ||r||, ||u||).
@@ -53,7 +56,7 @@ double fc2d_residual(const Fc2dProblem& p, const std::vector<double>& r,
 // contact still closes; the shared residual, with ||r|| in its scale, can (a jam's
 // impulses grow without bound and it falls as 1/||r||).
 double fc2d_w_residual(const Fc2dProblem& p, const std::vector<double>& r);
-// With newton or newton_only, converged means both residuals <= tolerance.
+// With newton, newton_only or lemke, converged means both residuals <= tolerance.
 LocalSolveResult local_solve(const Fc2dProblem& p, const LocalSolveOptions& o);
 
 int local_solve_command(const std::vector<std::string>& args);

@@ -32,7 +32,8 @@
 namespace dem2d {
 
 struct FcSystem {
-  Eigen::SparseMatrix<double, Eigen::RowMajor> W;  // 2m x 2m, per contact [n, t]
+  using Rows = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+  Rows W;                 // 2m x 2m, per contact [n, t]
   std::vector<double> q;                            // 2 per contact
   std::vector<double> mu;                           // 1 per contact
 };

@@ -90,7 +90,8 @@ Json run_head(const Scene& sc, double dt) {
 struct Tally {
   long not_converged = 0, total_iterations = 0, tunnelled = 0, breakages = 0;
   long newton_steps = 0, newton_converged = 0, newton_iterations = 0, checks_skipped = 0;
-  double newton_seconds = 0, contact_sweeps = 0, solve_seconds = 0;
+  long pivot_steps = 0, pivot_converged = 0, pivots = 0;
+  double newton_seconds = 0, pivot_seconds = 0, contact_sweeps = 0, solve_seconds = 0;
   double max_pen = 0, worst_tunnel = 0, first_nc = -1, first_break = -1;
   // Where the solve's work goes, by how a step's Gauss-Seidel ended: converged, stopped
   // by the jam detector, or at the iteration cap (steps, sweeps, contact-sweeps, seconds).
@@ -115,6 +116,12 @@ struct Tally {
       newton_converged += rec.info.newton.converged;
       newton_iterations += rec.info.newton.iterations;
       newton_seconds += rec.info.t_newton;
+    }
+    if (rec.info.pivot_ran) {
+      ++pivot_steps;
+      pivot_converged += rec.info.pivot.converged;
+      pivots += rec.info.pivot.pivots;
+      pivot_seconds += rec.info.pivot.seconds;
     }
     checks_skipped += rec.check_skipped;
     max_pen = std::max(max_pen, rec.info.penetration);
@@ -145,6 +152,7 @@ struct Tally {
     st["solves"] = by;
     st["newton"] = {{"steps", newton_steps}, {"converged", newton_converged},
                     {"iterations", newton_iterations}};
+    st["pivoting"] = {{"steps", pivot_steps}, {"converged", pivot_converged}, {"pivots", pivots}};
     st["breakage_checks_skipped_unconverged"] = checks_skipped;
     st["grains"] = static_cast<long>(w.n());
     st["mass"] = w.mass();
@@ -160,6 +168,7 @@ struct Tally {
     Json bys = Json::object();
     for (int k = 0; k < 3; ++k) bys[kEndings[k]] = endings[k].seconds;
     tm["newton_seconds"] = newton_seconds;  // (before the nested object: tests mask timing)
+    tm["pivoting_seconds"] = pivot_seconds;
     tm["solve_seconds_by_ending"] = bys;
     return tm;
   }

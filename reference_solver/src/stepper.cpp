@@ -11,7 +11,9 @@
 //        on a plateau the friction shift mu|u_t| is frozen and updated every 40 sweeps;
 //     b. what is left unconverged (cap or stall): semismooth Newton on the natural map,
 //        warm then cold (newton.cpp);
-//     c. still unconverged under an imposed piston velocity: the LP certificate that the
+//     c. what Newton leaves, up to engine.reference.pivot_contacts contacts: the same law
+//        as an LCP, solved by lexicographic Lemke (pivoting.cpp);
+//     d. still unconverged under an imposed piston velocity: the LP certificate that the
 //        normal problem has no solution (certificate.cpp) -> status infeasible.
 //     An unconverged step is flagged; the caller does not fragment on it.
 //  5. positions q^{n+1} = q^n + h((1 - theta) v^n + theta v^{n+1}), piston included.
@@ -195,7 +197,8 @@ void Stepper::local_velocities(StepInfo& info) {
 }
 
 // 4. The contact solve in stages: Gauss-Seidel, then Newton on what it leaves
-// unconverged, then under an imposed velocity the LP certificate.
+// unconverged, then Lemke on what Newton leaves, then under an imposed velocity the LP
+// certificate.
 void Stepper::solve(StepInfo& info) {
   const std::size_t n = w_.n(), nb = n + kWalls;
   Body* b = w_.body.data();
@@ -262,7 +265,18 @@ void Stepper::solve(StepInfo& info) {
       info.solve.residual = info.newton.residual;
     }
   }
-  // c. Under an imposed velocity, an LP proves when there is nothing to converge to
+  // c. Where Newton stops short (a residual floor of 2-4e-5 on hard steps, measured), a
+  // pivoting method ends exactly; dense, so only up to pivot_contacts loaded contacts.
+  if (info.solve.finite && !info.solve.converged && info.newton_ran && p_.pivot_contacts > 0) {
+    info.pivot = pivot_solve(cs, b, nb, metric_, newton_options(o), p_.pivot_contacts);
+    info.pivot_ran = true;
+    if (info.pivot.converged) {
+      info.solve.converged = true;
+      info.solve.jammed = false;
+      info.solve.residual = info.pivot.residual;
+    }
+  }
+  // d. Under an imposed velocity, an LP proves when there is nothing to converge to
   // (certificate.hpp).
   if (info.solve.finite && !info.solve.converged && kinematic && !p_.fixed_sweeps) {
     info.certificate = normal_infeasibility(cs, metric_.free.data(), nb);

@@ -10,6 +10,7 @@
 #include "newton_options.hpp"
 #include "grid.hpp"
 #include "parallel.hpp"
+#include "pivoting.hpp"
 #include "world.hpp"
 
 namespace dem2d {
@@ -28,14 +29,17 @@ struct StepParams {
   SolveOrder order = SolveOrder::Sequential;
   int threads = 1;      // coloured order: threads (0: as many as pay, see stepper.cpp)
   int newton_iterations = 0;  // the second stage's cap (0: Gauss-Seidel only)
+  int pivot_contacts = 0;     // the third stage (Lemke) up to this many contacts (0: off)
   bool scalar = false;  // coloured order: the scalar lanes even where AVX2 is there
 };
 
 struct StepInfo {
-  SolveResult solve;          // converged: by Gauss-Seidel or by the Newton stage
+  SolveResult solve;          // converged: by Gauss-Seidel, the Newton or the pivoting stage
   bool gs_converged = false;  // Gauss-Seidel alone converged
   bool newton_ran = false;
   NewtonResult newton;
+  bool pivot_ran = false;
+  PivotResult pivot;
   bool certificate_ran = false;
   Certificate certificate;    // infeasible: no solution exists (a proof), see certificate.hpp
   DetectStats detect;

@@ -46,7 +46,7 @@ TEST(Validator, UnknownKey) {
   EXPECT_EQ(err(std::string(kGood) + "[engine.reference]\nspeed = 1\n"),
             "[engine.reference] speed: unknown key (known here: alert, anderson_memory, dt, "
             "gamma, jam_window, local_iterations, max_iterations, newton_iterations, "
-            "on_not_converged, solve_order, theta, threads, tolerance)");
+            "on_not_converged, pivot_contacts, solve_order, theta, threads, tolerance)");
 }
 
 TEST(Validator, Bounds) {
