@@ -1,9 +1,12 @@
 """The window means and the breakage screen on real YADE states (yade_scripts.breakage).
 
 A YADE run of the oedometer (piston touching, re-breakage on, stress_window 1e-4) records,
-at every step the window is fed, every live grain's README stress terms straight from its
-interactions and omega (Python, independent of yade_scripts: M = sum b (x) f over
-b.intrs(), q = m omega^2 / (4 pi T)) with the step's dt. Every PROBE_EVERY-th check, and
+at every step the window is fed, every live grain's README stress terms with the step's
+dt, independently of yade_scripts: YADE's bodyStressTensors() (sum f (x) b / (4/3 pi r^3))
+scaled to a disc (x 4r / 3T, symmetrised) plus q = m omega^2 / (4 pi T); every
+CROSS_EVERY-th record also straight from the grain's interactions in Python (M = sum b (x)
+f over b.intrs(), the README's formula), which must agree to 1e-12 (the Python loop over
+interactions at every step cost 5x as much and most of this test's time). Every PROBE_EVERY-th check, and
 at every check whose screen flags a grain, the test forms each grain's window mean from
 its own record by the rule written out (the newest entries spanning K dt - dt/2, zero
 before a grain's birth) and compares it with the window's; then, for each candidate with
@@ -26,6 +29,7 @@ from comparison.scene import load_scene
 REPO = Path(__file__).resolve().parent.parent
 STUDY = REPO / "scenes" / "oedometer32.toml"
 PROBE_EVERY = 200
+CROSS_EVERY = 100
 # A stiffer press than the study's, so that grains break early: breakages at 1.0, 8.2 and
 # 9.3 ms, a fragment at 9.4 (3e6 N/m).
 STIFFNESS, DURATION = 3e6, 0.0095
@@ -35,7 +39,7 @@ import json, math, sys
 import numpy as np
 from yade_scripts import boot
 from comparison.scene import load_scene
-scene_file, result, every, *sets = sys.argv[1:]
+scene_file, result, every, cross_every, *sets = sys.argv[1:]
 scene = load_scene(scene_file, sets)
 boot.import_yade(1)
 from yade import O, utils
@@ -47,8 +51,21 @@ MUTANTS = ("mutate", "mutate_bound")     # the screen's index, or its pre-bound,
 res = {"states": 0, "tested": 0, "missed": [], "not_tight": [], "f_max": 0.0,
        "missed_mutate": [], "missed_mutate_bound": [],
        "mean_err": 0.0, "reader_differs": 0, "spin_differs": 0, "breakages_seen": 0,
-       "dt_values": []}
+       "dt_values": [], "crossed": 0, "cross_err": 0.0}
 record = []          # per pushed step: (dt, {gid: [sxx, syy, sxy]})
+pushed = [0]
+
+def terms_fast(run):
+    """Every live grain's README stress of this step, from YADE's bodyStressTensors()."""
+    g, T = run.model.grains, run.model.thickness
+    S = utils.bodyStressTensors()
+    out = {}
+    for gid in g.live():
+        y = g.yid[gid]
+        s, r, m, w = S[y], g.radius[gid], g.mass[gid], O.bodies[y].state.angVel[2]
+        k, q = 4 * r / (3 * T), m * w * w / (4 * math.pi * T)
+        out[int(gid)] = np.array([k * s[0, 0] + q, k * s[1, 1] + q, 0.5 * k * (s[0, 1] + s[1, 0])])
+    return out
 
 def terms(run):
     """Every live grain's README stress of this step, from its own interactions."""
@@ -68,23 +85,33 @@ def terms(run):
         out[int(gid)] = np.array([M[0, 0] / V + q, M[1, 1] / V + q, 0.5 * (M[0, 1] + M[1, 0]) / V])
     return out
 
-def brute_mean(gid, dt_now):
+def brute_means(dt_now):
+    """Every grain's window mean by the rule: the newest entries spanning K dt - dt/2
+    (at least one), summed newest first, zero where a grain did not exist yet."""
     need = (window_steps(TAU, dt_now) - 0.5) * dt_now
-    num, span, n = np.zeros(3), 0.0, 0
+    num, span, n = {}, 0.0, 0
     for d, vals in reversed(record):
         if n and span >= need:
             break
-        num += d * vals.get(gid, 0.0)
+        for gid, v in vals.items():
+            num[gid] = num.get(gid, 0.0) + d * v
         span += d
         n += 1
-    return num / span
+    return {gid: v / span for gid, v in num.items()}
 
 orig_push = wf.WindowFeed.push
 def push(self, dt, step_id):
     fresh = self.window.pushed_at != step_id
     orig_push(self, dt, step_id)
     if fresh:
-        record.append((dt, terms(run)))
+        vals = terms_fast(run)
+        pushed[0] += 1
+        if pushed[0] % int(cross_every) == 1:
+            res["crossed"] += 1
+            for gid, v in terms(run).items():
+                res["cross_err"] = max(res["cross_err"], float(
+                    np.abs(v - vals[gid]).max() / max(np.abs(v).max(), 1.0)))
+        record.append((dt, vals))
         del record[:-3000]
 wf.WindowFeed.push = push
 
@@ -109,13 +136,14 @@ def probe(brk, feed):
     dt = O.dt
     means = feed.grain_means()
     sxx, syy, sxy = wf.mean_stress(means)
+    refs = brute_means(dt)
     for j, gid in enumerate(feed.gids):
-        ref = brute_mean(int(gid), dt)
+        ref = refs.get(int(gid), np.zeros(3))
         scale = max(np.abs(ref).max(), 1.0)
         res["mean_err"] = max(res["mean_err"], float(np.abs(
             np.array([sxx[j], syy[j], sxy[j]]) - ref).max() / scale))
     for gid in list(brk.cand):
-        ref = brute_mean(gid, dt)
+        ref = refs.get(int(gid), np.zeros(3))
         s1, s2, _ = st.principal(ref[0:1], ref[1:2], ref[2:3])
         F = float(bk.failure_index(s1, s2, keep[0], keep[1])[0])
         if F <= 1e-6:                  # unloaded: the running sums' round-off is the value
@@ -164,6 +192,7 @@ def probed(tmp_path_factory):
         pytest.fail(f"the yade engine must be available: {why}")
     result = tmp_path_factory.mktemp("screen") / "probe.json"
     cmd = ["/usr/bin/python3", "-c", SCRIPT, str(STUDY), str(result), str(PROBE_EVERY),
+           str(CROSS_EVERY),
            f"duration={DURATION}", "snapshot_times=[]", touching_piston(),
            f"piston.stiffness={STIFFNESS}", "fragmentation.max_generation=3"]
     p = subprocess.run(cmd, env=engine.env(), capture_output=True, text=True, timeout=1200,
@@ -180,6 +209,7 @@ def test_window_means_and_screen_on_real_states(probed):
     # the window keeps running sums over K = tau/dt entries (up to ~900 once fragments set
     # dt): their round-off is ~K eps times the window's dynamic range
     assert r["mean_err"] <= 1e-8, r                   # the window's means are the rule's
+    assert r["crossed"] >= 100 and r["cross_err"] <= 1e-12, r   # the record is README's formula
     assert r["missed"] == [], r["missed"][:10]
     assert r["not_tight"] == [], r["not_tight"][:10]
     # LwReader and the spin reader work with Debian's YADE 2023.02a, bit for bit
