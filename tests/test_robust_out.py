@@ -1,5 +1,7 @@
 """--out is never a way to lose files (issue 14, defects 1, 4, 7), in every engine."""
 import signal
+import subprocess
+import time
 
 import pytest
 
@@ -117,3 +119,46 @@ def test_a_run_after_a_killed_one_takes_its_stale_lock(engine, tmp_path):
     r = run(engine, tmp_path / "r")
     assert r.returncode == 0, r.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
+
+
+def _ignore_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)     # what a background job of a script gets
+
+
+def _catches_sigint(pid):
+    """The process has a SIGINT handler installed (/proc/PID/status, SigCgt)."""
+    for line in open(f"/proc/{pid}/status"):
+        if line.startswith("SigCgt:"):
+            return bool(int(line.split()[1], 16) & (1 << (signal.SIGINT - 1)))
+    return False
+
+
+@pytest.mark.parametrize("delay", [0.0, 1.0, 2.0, 4.0])
+@pytest.mark.parametrize("engine", ENGINES)
+def test_sigint_at_any_moment_of_the_start_stops_the_run(engine, delay, tmp_path):
+    """Started with SIGINT ignored (inherited, as by `cmd &` in a script), a SIGINT at any
+    moment from the engine's first instruction on (its handler installed: delay 0) stops
+    the run: 130 within seconds, no lock, and either nothing (before the run claimed DIR)
+    or DIR.partial with status interrupted. YADE ran on to exit 0 when SIGINT came in its
+    first 2 s, and aborted (134, boost::python and std::terminate) when it came during
+    YADE's import. (Before the interpreter reaches run_scene.py's first line, an ignored
+    SIGINT is lost: no program can see it.)"""
+    out = tmp_path / "r"
+    p = start(engine, out, preexec_fn=_ignore_sigint)
+    t0 = time.monotonic()
+    while not _catches_sigint(p.pid):
+        assert p.poll() is None and time.monotonic() - t0 < 30, "no SIGINT handler"
+        time.sleep(0.002)
+    time.sleep(delay)
+    p.send_signal(signal.SIGINT)
+    t1 = time.monotonic()
+    try:
+        p.wait(30)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        pytest.fail(f"still running 30 s after SIGINT at {delay} s")
+    assert p.returncode == 130, p.stderr.read()
+    assert time.monotonic() - t1 < 10
+    assert not out.exists() and not (tmp_path / "r.lock").exists()
+    if (tmp_path / "r.partial").exists():
+        assert status(tmp_path / "r.partial")["status"] == "interrupted"

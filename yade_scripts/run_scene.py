@@ -13,17 +13,22 @@ Exit status: 0 ok, 2 bad input, 3 unstable (the folder is complete, run.json say
 1 failed (a write failed: DIR.partial, run.json status "failed"), 128 + signal number
 on SIGINT/SIGTERM/SIGHUP (DIR.partial, run.json status "interrupted").
 """
-import argparse
+import os
 import signal
 import sys
-from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
+# First of all: Python keeps an inherited SIG_IGN (a background job of a script), and a
+# run must stop on SIGINT from its first line, as dem2d does (comparison.runio.interrupt);
+# every import after this one is inside the __main__ block's handler.
+signal.signal(signal.SIGINT, signal.default_int_handler)
+
+REPO = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))
+if REPO not in sys.path:
+    sys.path.insert(0, REPO)
 
 
 def parser():
+    import argparse
     ap = argparse.ArgumentParser(prog="run_scene.py", description=__doc__.splitlines()[0])
     ap.add_argument("scene", nargs="?")
     ap.add_argument("--out")
@@ -33,6 +38,8 @@ def parser():
 
 
 def main(argv=None):
+    from comparison.runio import interrupt
+    interrupt.install()                   # first: a signal from here on ends the run
     ap = parser()
     a = ap.parse_args(argv)
     from yade_scripts import boot
@@ -44,15 +51,14 @@ def main(argv=None):
         print("run_scene.py: error: SCENE and --out DIR are required", file=sys.stderr)
         return 2
     from comparison.errors import SceneError
-    from comparison.runio import interrupt
     from comparison.runio.outdir import Claim, OutRefused
     from comparison.scene import load_scene
-    interrupt.install()
     try:
         scene = load_scene(a.scene, a.set)
         claim = Claim(a.out)              # the lock, before YADE's import; nothing removed yet
         try:
-            boot.import_yade(scene["engine.yade.threads"])
+            with interrupt.deferred():    # never inside YADE's import (see deferred)
+                boot.import_yade(scene["engine.yade.threads"])
             from yade_scripts.simulation import BadInput, Run
             try:
                 return Run(scene, a.out, boot.version(), claim).execute()
@@ -73,4 +79,8 @@ def main(argv=None):
         return 1
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:             # before main's own handling: nothing is written yet
+        print("run_scene.py: interrupted by SIGINT before the run started", file=sys.stderr)
+        sys.exit(130)

@@ -1,7 +1,10 @@
 """SIGINT, SIGTERM and SIGHUP during a run raise an exception (KeyboardInterrupt for
 SIGINT, Interrupted otherwise) so that the run writer leaves DIR.partial with run.json
 status "interrupted"; the engine then exits with 128 + the signal number."""
+import contextlib
 import signal
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 class Interrupted(BaseException):
@@ -15,6 +18,10 @@ def _raise(signum, frame):
 
 
 def install():
+    # SIGINT as well: Python keeps an ignored SIGINT ignored (a background job of a
+    # non-interactive shell inherits SIG_IGN), and the run would go on to exit 0 where
+    # dem2d, which installs its handlers unconditionally, stops.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     for s in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(s, _raise)
 
@@ -26,3 +33,19 @@ def signal_of(exc):
     if isinstance(exc, KeyboardInterrupt):
         return int(signal.SIGINT)
     return None
+
+
+@contextlib.contextmanager
+def deferred():
+    """Holds the signals that arrive inside and raises the first on leaving. For YADE's
+    import: an exception raised in a handler there unwinds through boost::python, which
+    calls std::terminate (measured: SIGINT 1.5-2 s into a run aborted it, exit 134)."""
+    got = []
+    old = {s: signal.signal(s, lambda n, f: got.append(n)) for s in SIGNALS}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    if got:
+        raise KeyboardInterrupt() if got[0] == signal.SIGINT else Interrupted(got[0])
