@@ -1,5 +1,6 @@
 """`/usr/bin/python3 -m comparison <command>`: one entry point for runs, diffs, reports, benches."""
 import argparse
+import signal
 import sys
 from pathlib import Path
 
@@ -218,5 +219,8 @@ def parser():
 
 
 def main(argv=None):
+    # Python keeps an inherited SIG_IGN (a background job of a script): a sweep must stop
+    # on SIGINT all the same, as its engines do.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     a = parser().parse_args(argv)
     return a.func(a)

@@ -10,10 +10,16 @@ import pytest
 from robust_helpers import ENGINES, PYTHON, REPO, SCENE, alive, status, wait_for_rows
 
 
-def _wrapper(engine, out):
+def _ignore_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _wrapper(engine, out, sigint_ignored=False):
+    # sigint_ignored: started as `cmd &` from a script is (SIGINT inherited SIG_IGN)
     return subprocess.Popen([PYTHON, "-m", "comparison", "run", "--engine", engine, str(SCENE),
                              "--out", str(out)], cwd=REPO, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=_ignore_sigint if sigint_ignored else None)
 
 
 def _engine_pids(out):
@@ -27,6 +33,21 @@ def test_ctrl_c_reaches_the_engine_which_leaves_an_interrupted_partial(engine, t
     w = _wrapper(engine, out)
     wait_for_rows(tmp_path / "r.partial")
     os.killpg(w.pid, signal.SIGINT)             # what a terminal does on Ctrl-C
+    w.wait(60)
+    assert w.returncode == 130, w.stderr.read()
+    assert status(tmp_path / "r.partial")["status"] == "interrupted"
+    assert not out.exists() and _engine_pids(out) == []
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_sigint_to_a_background_wrapper_alone_stops_it_and_its_engine(engine, tmp_path):
+    """`kill -INT PID` to a wrapper started as `cmd &` from a script, which gives it SIGINT
+    ignored; Python keeps that, and the wrapper ran on with its engine to the end (the
+    comparison CLI installs its SIGINT handler unconditionally now, as dem2d does)."""
+    out = tmp_path / "r"
+    w = _wrapper(engine, out, sigint_ignored=True)
+    wait_for_rows(tmp_path / "r.partial")
+    w.send_signal(signal.SIGINT)                # only the wrapper
     w.wait(60)
     assert w.returncode == 130, w.stderr.read()
     assert status(tmp_path / "r.partial")["status"] == "interrupted"
