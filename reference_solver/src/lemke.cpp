@@ -144,7 +144,7 @@ LemkeResult lexicolemke(const Eigen::SparseMatrix<double>& M, const std::vector<
     }
   }
   // A degenerate end: the entering column has no positive entry while z0, still basic,
-  // is at round-off from zero (seen on dumped oedometer steps: z0 <= 1.3e-11 max|q|, where
+  // is at round-off from zero (seen on dumped oedometer steps: z0 <= 4.7e-12 max|q|, where
   // an exact tie would have let it leave). At z0 = 0 the basic point solves the LCP.
   if (!res.solved) {
     double zv = 0, qmax = 0;
@@ -154,22 +154,13 @@ LemkeResult lexicolemke(const Eigen::SparseMatrix<double>& M, const std::vector<
     }
     res.solved = std::fabs(zv) <= 1e-9 * qmax;
   }
+  // The basic variables take the tableau's q column; the others are 0.
+  res.z.assign(n, 0.0);
+  res.w.assign(n, 0.0);
   for (int i = 0; i < n; ++i) {
     const int v = basis[i];
-    if (v < z0) {
-      res.z[v - 1] = 0.0;
-      res.w[v - 1] = A(i, 0);
-    } else if (v > z0) {
-      res.z[v - z0 - 1] = A(i, 0);
-      res.w[v - z0 - 1] = 0.0;
-    }
-  }
-  // Non-basic variables are 0.
-  std::vector<bool> basic(2 * n + 2, false);
-  for (int v : basis) basic[v] = true;
-  for (int i = 0; i < n; ++i) {
-    if (!basic[1 + i]) res.w[i] = 0.0;
-    if (!basic[z0 + 1 + i]) res.z[i] = 0.0;
+    if (v < z0) res.w[v - 1] = A(i, 0);
+    else if (v > z0) res.z[v - z0 - 1] = A(i, 0);
   }
   return res;
 }

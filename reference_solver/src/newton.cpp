@@ -20,6 +20,30 @@ void apply_impulses(std::vector<Contact>& cs, Body* b, std::size_t nb, const Bod
   }
 }
 
+FcSystem table_system(const std::vector<Contact>& cs, const Body* b, std::size_t nb,
+                       const NewtonOptions& o, double scale) {
+  const std::size_t m = cs.size();
+  FcSystem s;
+  s.W = scale * delassus(cs, b, nb);
+  s.q.resize(2 * m);
+  s.mu.resize(m);
+  for (std::size_t a = 0; a < m; ++a) {
+    s.q[2 * a] = o.qn[a];
+    s.q[2 * a + 1] = o.qt[a];
+    s.mu[a] = cs[a].mu;  // grain-grain or grain-wall
+  }
+  return s;
+}
+
+std::vector<double> table_impulses(const std::vector<Contact>& cs, double scale) {
+  std::vector<double> r(2 * cs.size());
+  for (std::size_t a = 0; a < cs.size(); ++a) {
+    r[2 * a] = cs[a].rn / scale;
+    r[2 * a + 1] = cs[a].rt / scale;
+  }
+  return r;
+}
+
 NewtonOptions newton_options(const SolveOptions& o) {
   NewtonOptions n;
   n.tolerance = o.tolerance;
@@ -36,21 +60,8 @@ NewtonOptions newton_options(const SolveOptions& o) {
 NewtonResult newton_solve(std::vector<Contact>& cs, Body* b, std::size_t nb,
                           const BodyMetric& metric, const NewtonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t m = cs.size();
-  FcSystem s;
-  s.W = delassus(cs, b, nb);
-  s.q.resize(2 * m);
-  for (std::size_t a = 0; a < m; ++a) {
-    s.q[2 * a] = o.qn[a];
-    s.q[2 * a + 1] = o.qt[a];
-  }
-  s.mu.resize(m);
-  for (std::size_t a = 0; a < m; ++a) s.mu[a] = cs[a].mu;  // grain-grain or grain-wall
-  std::vector<double> r(2 * m);
-  for (std::size_t a = 0; a < m; ++a) {
-    r[2 * a] = cs[a].rn;
-    r[2 * a + 1] = cs[a].rt;
-  }
+  const FcSystem s = table_system(cs, b, nb, o);
+  std::vector<double> r = table_impulses(cs);
   // The acceptance test sees the bodies as the stepper will: velocities rebuilt from r.
   auto residual = [&](const std::vector<double>& x) {
     apply_impulses(cs, b, nb, metric, x);
@@ -62,10 +73,7 @@ NewtonResult newton_solve(std::vector<Contact>& cs, Body* b, std::size_t nb,
     double d2, r2;
     for (int k = 0; k < n; ++k)
       gs_sweep(cs, b, o.local_iterations, o.wn, o.wt, d2, r2, false);
-    for (std::size_t a = 0; a < m; ++a) {
-      x[2 * a] = cs[a].rn;
-      x[2 * a + 1] = cs[a].rt;
-    }
+    x = table_impulses(cs);
   };
   NewtonResult res = newton_iterate(s, r, o, residual, sweeps);
   res.residual = residual(r);  // leaves the table and the bodies at the returned r

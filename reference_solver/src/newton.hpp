@@ -33,6 +33,13 @@ NewtonOptions newton_options(const SolveOptions& o);
 NewtonResult newton_solve(std::vector<Contact>& c, Body* b, std::size_t nbodies,
                           const BodyMetric& metric, const NewtonOptions& o);
 
+// The table's problem u = W r + q (o.qn, o.qt; mu per contact), W times `scale`: with
+// scale = rho, the solve's scale, whose impulses are the table's divided by rho.
+FcSystem table_system(const std::vector<Contact>& c, const Body* b, std::size_t nbodies,
+                      const NewtonOptions& o, double scale = 1.0);
+// The table's impulses (rn, rt per contact) divided by `scale`.
+std::vector<double> table_impulses(const std::vector<Contact>& c, double scale = 1.0);
+
 // Sets the table's impulses to r and the velocities to v_free + M^-1 H^T r, afresh.
 void apply_impulses(std::vector<Contact>& c, Body* b, std::size_t nbodies,
                     const BodyMetric& metric, const std::vector<double>& r);

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "delassus.hpp"
 #include "lemke.hpp"
 
 namespace dem2d {
@@ -89,18 +88,10 @@ PivotResult pivot_solve(std::vector<Contact>& cs, Body* b, std::size_t nb,
   const int m = static_cast<int>(cs.size());
   PivotResult res;
   // In the solve's scale, impulses times w_ref = 1 / rho: W and q of order one.
-  FcSystem s;
-  s.W = o.rho * delassus(cs, b, nb);
-  s.q.resize(2 * m);
-  s.mu.resize(m);
-  Eigen::VectorXd r0(2 * m);
-  for (int a = 0; a < m; ++a) {
-    s.q[2 * a] = o.qn[a];
-    s.q[2 * a + 1] = o.qt[a];
-    s.mu[a] = cs[a].mu;
-    r0[2 * a] = cs[a].rn / o.rho;
-    r0[2 * a + 1] = cs[a].rt / o.rho;
-  }
+  const FcSystem s = table_system(cs, b, nb, o, o.rho);
+  const std::vector<double> old = table_impulses(cs);
+  const std::vector<double> r0v = table_impulses(cs, o.rho);
+  const Eigen::Map<const Eigen::VectorXd> r0(r0v.data(), 2 * m);
   const Eigen::Map<const Eigen::VectorXd> q(s.q.data(), 2 * m);
   // The LCP holds the contacts that the incoming iterate (Newton's best) loads or closes,
   // or that free motion closes; the others keep r = 0, which is their law while u_n >= 0.
@@ -135,11 +126,7 @@ PivotResult pivot_solve(std::vector<Contact>& cs, Body* b, std::size_t nb,
     }
   }
   if (res.solved) {
-    std::vector<double> old(2 * m), rr(2 * m);
-    for (int a = 0; a < m; ++a) {
-      old[2 * a] = cs[a].rn;
-      old[2 * a + 1] = cs[a].rt;
-    }
+    std::vector<double> rr(2 * m);
     for (int k = 0; k < 2 * m; ++k) rr[k] = o.rho * r[k];
     apply_impulses(cs, b, nb, metric, rr);
     res.residual = contact_residual(cs, b, o.rho, o.qnorm, o.qn, o.qt);
