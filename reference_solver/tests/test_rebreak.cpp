@@ -10,7 +10,7 @@ using namespace dem2d;
 using namespace dem2d_test;
 
 namespace {
-const char* kDisc = R"(name = "rebreak"
+const char* kRebreakDisc = R"(name = "rebreak"
 thickness = 0.01
 duration = 0.015
 output_interval = 0.001
@@ -37,7 +37,7 @@ enabled = true
 
 // A disc under a pressure ramp: it breaks at 393 N, its fragments carry the load on.
 int max_generation_reached(const std::vector<std::string>& sets) {
-  Scene sc = scene_from_text(kDisc, sets);
+  Scene sc = scene_from_text(kRebreakDisc, sets);
   Simulation sim(world_from_scene(sc), parameters_from_scene(sc));
   StepRecord rec;
   int gen = 0;
