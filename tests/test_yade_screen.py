@@ -52,20 +52,24 @@ res = {"states": 0, "tested": 0, "missed": [], "not_tight": [], "f_max": 0.0,
        "missed_mutate": [], "missed_mutate_bound": [],
        "mean_err": 0.0, "reader_differs": 0, "spin_differs": 0, "breakages_seen": 0,
        "dt_values": [], "crossed": 0, "cross_err": 0.0}
-record = []          # per pushed step: (dt, {gid: [sxx, syy, sxy]})
+record = []          # per pushed step: (dt, grain ids, rows [sxx, syy, sxy])
+last_ids = [None] * 5   # the grain list of the last record, its bodies and factors
 pushed = [0]
 
 def terms_fast(run):
-    """Every live grain's README stress of this step, from YADE's bodyStressTensors()."""
+    """Every live grain's README stress of this step, from YADE's bodyStressTensors():
+    (the grain ids, one row [sxx, syy, sxy] each)."""
     g, T = run.model.grains, run.model.thickness
+    ids = tuple(int(gid) for gid in g.live())
+    if ids != last_ids[0]:         # a new grain list: its bodies and factors, once
+        y = [g.yid[gid] for gid in ids]
+        r, m = np.array([g.radius[gid] for gid in ids]), np.array([g.mass[gid] for gid in ids])
+        last_ids[:] = ids, y, [O.bodies[k].state for k in y], 4 * r / (3 * T), m / (4 * math.pi * T)
+    ids, y, states, k, qm = last_ids   # one object per grain list: brute_means groups on it
     S = utils.bodyStressTensors()
-    out = {}
-    for gid in g.live():
-        y = g.yid[gid]
-        s, r, m, w = S[y], g.radius[gid], g.mass[gid], O.bodies[y].state.angVel[2]
-        k, q = 4 * r / (3 * T), m * w * w / (4 * math.pi * T)
-        out[int(gid)] = np.array([k * s[0, 0] + q, k * s[1, 1] + q, 0.5 * k * (s[0, 1] + s[1, 0])])
-    return out
+    s = np.array([(S[j][0, 0], S[j][1, 1], S[j][0, 1] + S[j][1, 0]) for j in y]).reshape(-1, 3)
+    q = qm * np.array([st.angVel[2] for st in states]) ** 2
+    return ids, np.column_stack((k * s[:, 0] + q, k * s[:, 1] + q, 0.5 * k * s[:, 2]))
 
 def terms(run):
     """Every live grain's README stress of this step, from its own interactions."""
@@ -87,16 +91,23 @@ def terms(run):
 
 def brute_means(dt_now):
     """Every grain's window mean by the rule: the newest entries spanning K dt - dt/2
-    (at least one), summed newest first, zero where a grain did not exist yet."""
+    (at least one), zero where a grain did not exist yet; the dt-weighted sum is taken
+    over each stretch of entries with one grain list."""
     need = (window_steps(TAU, dt_now) - 0.5) * dt_now
-    num, span, n = {}, 0.0, 0
-    for d, vals in reversed(record):
+    span, n = 0.0, 0
+    for d, _, _ in reversed(record):
         if n and span >= need:
             break
-        for gid, v in vals.items():
-            num[gid] = num.get(gid, 0.0) + d * v
         span += d
         n += 1
+    num, chunk, a = {}, record[len(record) - n:], 0
+    for b in range(1, n + 1):
+        if b == n or chunk[b][1] is not chunk[a][1]:
+            part = chunk[a:b]
+            d = np.array([e[0] for e in part])[:, None, None]   # not BLAS: its threads spin
+            for gid, row in zip(chunk[a][1], (d * np.stack([e[2] for e in part])).sum(axis=0)):
+                num[gid] = num.get(gid, 0.0) + row
+            a = b
     return {gid: v / span for gid, v in num.items()}
 
 orig_push = wf.WindowFeed.push
@@ -104,14 +115,15 @@ def push(self, dt, step_id):
     fresh = self.window.pushed_at != step_id
     orig_push(self, dt, step_id)
     if fresh:
-        vals = terms_fast(run)
+        ids, vals = terms_fast(run)
         pushed[0] += 1
         if pushed[0] % int(cross_every) == 1:
             res["crossed"] += 1
+            row = {gid: j for j, gid in enumerate(ids)}
             for gid, v in terms(run).items():
                 res["cross_err"] = max(res["cross_err"], float(
-                    np.abs(v - vals[gid]).max() / max(np.abs(v).max(), 1.0)))
-        record.append((dt, vals))
+                    np.abs(v - vals[row[gid]]).max() / max(np.abs(v).max(), 1.0)))
+        record.append((dt, ids, vals))
         del record[:-3000]
 wf.WindowFeed.push = push
 
