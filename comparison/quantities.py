@@ -92,7 +92,7 @@ def scalars(run):
 
 def cm_index(s1, s2, sigma_t, sigma_c):
     """The Coulomb-Mohr index of principal stresses s1 >= s2 (tension positive): >= 1
-    fails (reference_solver/src/coulomb_mohr.hpp, piece by piece)."""
+    fails (reference_solver/src/core/coulomb_mohr.hpp, piece by piece)."""
     if s2 >= 0:
         return s1 / sigma_t
     if s1 <= 0:

@@ -1,6 +1,6 @@
 """Scene format v1: read a TOML scene, apply --set overrides, validate against the schema.
 
-The same rules, in the same order, are implemented by reference_solver/src/scene.cpp
+The same rules, in the same order, are implemented by reference_solver/src/io/scene.cpp
 from the same scenes/schema.toml; tests/invalid_scenes/ holds the files both reject.
 Order: TOML syntax, overrides, unknown tables/keys, types and bounds, required keys,
 table groups, cross-key bounds, grains file, grain geometry.

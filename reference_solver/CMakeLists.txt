@@ -47,8 +47,11 @@ if(NOT DEM2D_GIT)
 endif()
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.hpp @ONLY)
 
-file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-list(REMOVE_ITEM CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+# src/core: the physics library; src/io: the formats (scene, schema, grains, run output,
+# fc2d dumps); src/tools: the dem2d commands (run, pack, tile, local-solve, bench-step).
+set(SRC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${SRC}/core/*.cpp ${SRC}/io/*.cpp ${SRC}/tools/*.cpp)
+list(REMOVE_ITEM CORE_SOURCES ${SRC}/tools/main.cpp)
 add_library(dem2d_core STATIC ${CORE_SOURCES} ${SCHEMA_CPP})
 # Unity batches: each batch parses toml++, Eigen, nlohmann-json and GoogleTest once instead of
 # once per file, which halves a clean build on 2 cores (the build is a third of a fresh
@@ -56,7 +59,8 @@ add_library(dem2d_core STATIC ${CORE_SOURCES} ${SCHEMA_CPP})
 # -DDEM2D_UNITY_BUILD=OFF for one object per file while editing.
 option(DEM2D_UNITY_BUILD "compile sources in unity batches (faster clean builds)" ON)
 set_target_properties(dem2d_core PROPERTIES UNITY_BUILD ${DEM2D_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 16)
-target_include_directories(dem2d_core PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_include_directories(dem2d_core PUBLIC ${SRC}/core ${SRC}/io ${SRC}/tools
+                           ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(dem2d_core PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen
                       nlohmann_json::nlohmann_json OpenSSL::Crypto)
 target_include_directories(dem2d_core PRIVATE ${GLPK_INCLUDE_DIR})
@@ -64,7 +68,7 @@ target_link_libraries(dem2d_core PRIVATE ${GLPK_LIBRARY})
 target_include_directories(dem2d_core PUBLIC ${KLU_INCLUDE_DIR})
 target_link_libraries(dem2d_core PUBLIC ${KLU_LIBRARIES})
 
-add_executable(dem2d src/main.cpp)
+add_executable(dem2d ${SRC}/tools/main.cpp)
 target_link_libraries(dem2d PRIVATE dem2d_core)
 
 enable_testing()
@@ -97,9 +101,9 @@ add_test(NAME fuzz.replay_corpus COMMAND fuzz_replay ${FUZZ_CORPUS})
 option(DEM2D_FUZZ "build the libFuzzer target fuzz_loaders (needs clang)" OFF)
 if(DEM2D_FUZZ)
   set(LOADER_SOURCES scene.cpp grains_csv.cpp schema.cpp value.cpp pyfmt.cpp sha256.cpp)
-  list(TRANSFORM LOADER_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/)
+  list(TRANSFORM LOADER_SOURCES PREPEND ${SRC}/io/)
   add_executable(fuzz_loaders fuzz/fuzz_loaders.cpp ${LOADER_SOURCES} ${SCHEMA_CPP})
-  target_include_directories(fuzz_loaders PRIVATE src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_include_directories(fuzz_loaders PRIVATE ${SRC}/core ${SRC}/io ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_compile_options(fuzz_loaders PRIVATE -g -fsanitize=fuzzer,address)
   target_link_options(fuzz_loaders PRIVATE -fsanitize=fuzzer,address)
   target_link_libraries(fuzz_loaders PRIVATE tomlplusplus::tomlplusplus OpenSSL::Crypto)

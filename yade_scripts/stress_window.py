@@ -1,7 +1,7 @@
 """Means over stress_window of each step's values: the grains' stress terms and
 the wall forces.
 
-The reference (reference_solver/src/stress_window.hpp) averages over the last
+The reference (reference_solver/src/core/stress_window.hpp) averages over the last
 K = max(1, round(tau/h)) steps at its constant step h; before K steps have run, over those
 that have; a fragment's entries are zero before its birth. YADE's step changes at every
 breakage (the smallest fragment sets it), so each entry is weighted by its own step and

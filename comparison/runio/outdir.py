@@ -1,4 +1,4 @@
-"""Claiming the folder a run writes (the rules of reference_solver/src/out_dir.cpp).
+"""Claiming the folder a run writes (the rules of reference_solver/src/io/out_dir.cpp).
 
 `--out DIR` is refused (OutRefused: exit 2, nothing touched) when DIR or DIR.partial
 exists and is not a run folder, when DIR.lock is held by another run (flock), or when

@@ -8,6 +8,7 @@
 
 #include "certificate.hpp"
 #include "fc2d.hpp"
+#include "local_solve.hpp"
 #include "helpers.hpp"
 #include "run.hpp"
 #include "step_problem.hpp"

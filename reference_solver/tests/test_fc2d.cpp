@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "fc2d.hpp"
+#include "local_solve.hpp"
 #include "helpers.hpp"
 #include "run.hpp"
 

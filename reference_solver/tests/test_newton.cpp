@@ -13,6 +13,7 @@
 
 #include "delassus.hpp"
 #include "fc2d.hpp"
+#include "local_solve.hpp"
 #include "helpers.hpp"
 #include "natural_map.hpp"
 #include "newton.hpp"

@@ -43,6 +43,7 @@ struct PackResult {
 };
 
 PackResult make_packing(const PackOptions& o);
+// The commands (pack_command.cpp).
 int pack_command(const std::vector<std::string>& args);
 // `dem2d tile IN.csv --copies K --width W --out OUT.csv [--scene-out S.toml]`: K copies of
 // a packing side by side in a box K times as wide (for scaling benchmarks), overlaps
@@ -53,6 +54,10 @@ int tile_command(const std::vector<std::string>& args);
 // coarse settling of a deep pile) all radii scaled down by twice the worst overlap.
 void remove_overlaps(std::vector<double>& x, std::vector<double>& y, std::vector<double>& r,
                      double width, PackResult& res);
+
+// Largest overlap (relative to the radii sum) or wall crossing (relative to the radius).
+double worst_overlap(const std::vector<double>& x, const std::vector<double>& y,
+                     const std::vector<double>& r, double width);
 
 // Moves grains apart (and inside the walls) until no pair overlaps by more than
 // tol*(r_i + r_j); returns the largest displacement. Deterministic (fixed order).

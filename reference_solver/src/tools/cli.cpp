@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "bench.hpp"
-#include "fc2d.hpp"
+#include "local_solve.hpp"
 #include "pack.hpp"
 #include "run.hpp"
 #include "scene.hpp"

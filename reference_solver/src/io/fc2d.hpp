@@ -1,13 +1,12 @@
 // The local 2D frictional contact problem of one step, u = W r + q, r and u in [n, t]
 // per contact, in Siconos's FrictionContactProblem text format (frictionContact_printInFile:
-// dimension, contacts, the NumericsMatrix W, q, mu), and a Gauss-Seidel/bipotential solver
-// for such files (`dem2d local-solve`).
+// dimension, contacts, the NumericsMatrix W, q, mu), and the residuals of an answer.
+// tools/local_solve.hpp solves such files (`dem2d local-solve`).
 #pragma once
 #include <string>
 #include <vector>
 
 #include "contact_table.hpp"
-#include "newton_options.hpp"
 #include "world.hpp"
 
 namespace dem2d {
@@ -22,31 +21,13 @@ struct Fc2dProblem {
 };
 
 // Writes the step's problem (impulses scaled by w_ref: W/w_ref, q) in the SBM storage,
-// full precision. `r0` are the impulses the stepper started from (scaled the same way).
+// full precision; PATH.json beside it holds the pairs and the warm start (the impulses
+// the stepper started from, scaled the same way).
 void write_fc2d(const std::string& path, const World& w, const ContactTable& t, double w_ref);
 Fc2dProblem read_fc2d(const std::string& path);  // dense, SBM or sparse (CSC/triplet) W
 
-struct LocalSolveOptions {
-  double tolerance = 1e-6;
-  int max_iterations = 10000;
-  double gamma = 0.5;
-  int local_iterations = 1;
-  int anderson = 0;  // Anderson memory (anderson.hpp), as engine.reference.anderson_memory
-  bool newton = false;       // semismooth Newton (fc2d_newton.hpp) if Gauss-Seidel does not converge
-  bool newton_only = false;  // Newton from r = 0, no Gauss-Seidel
-  bool lemke = false;        // then lexicographic Lemke (pivoting.hpp) if still unconverged
-  NewtonKnobs newton_knobs;  // its tolerance is `tolerance`
-};
-struct LocalSolveResult {
-  int iterations = 0;
-  double residual = 0, change = 0, seconds = 0;
-  double w_residual = 0;  // fc2d_w_residual at the end (computed with newton / newton_only)
-  bool converged = false, finite = true;
-  NewtonResult newton;  // iterations 0 when Newton did not run
-  int lemke_pivots = -1;  // -1 when Lemke did not run
-  bool lemke_solved = false;
-  std::vector<double> r, u;
-};
+// Row a of u = W r + q.
+void fc2d_row(const Fc2dProblem& p, const std::vector<double>& r, int a, double& un, double& ut);
 // Shared residual with rho = 1: ||r - P_K(r - u^)|| / max(||q||, ||r||, ||u||).
 double fc2d_residual(const Fc2dProblem& p, const std::vector<double>& r,
                      std::vector<double>* u_out = nullptr);
@@ -56,9 +37,4 @@ double fc2d_residual(const Fc2dProblem& p, const std::vector<double>& r,
 // contact still closes; the shared residual, with ||r|| in its scale, can (a jam's
 // impulses grow without bound and it falls as 1/||r||).
 double fc2d_w_residual(const Fc2dProblem& p, const std::vector<double>& r);
-// With newton, newton_only or lemke, converged means both residuals <= tolerance.
-LocalSolveResult local_solve(const Fc2dProblem& p, const LocalSolveOptions& o);
-
-int local_solve_command(const std::vector<std::string>& args);
-
 }  // namespace dem2d
