@@ -100,7 +100,7 @@ file(GLOB FUZZ_CORPUS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/
 add_test(NAME fuzz.replay_corpus COMMAND fuzz_replay ${FUZZ_CORPUS})
 option(DEM2D_FUZZ "build the libFuzzer target fuzz_loaders (needs clang)" OFF)
 if(DEM2D_FUZZ)
-  set(LOADER_SOURCES scene.cpp grains_csv.cpp schema.cpp value.cpp pyfmt.cpp sha256.cpp)
+  set(LOADER_SOURCES scene.cpp grains_csv.cpp schema.cpp toml_node.cpp pyfmt.cpp sha256.cpp)
   list(TRANSFORM LOADER_SOURCES PREPEND ${SRC}/io/)
   add_executable(fuzz_loaders fuzz/fuzz_loaders.cpp ${LOADER_SOURCES} ${SCHEMA_CPP})
   target_include_directories(fuzz_loaders PRIVATE ${SRC}/core ${SRC}/io ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -37,8 +37,9 @@ Parameters parameters_from_scene(const Scene& s) {
   }
   if (s.has("rev.band")) {
     p.has_rev = true;
-    p.rev_lo = s.values.at("rev.band").arr[0].as_double();
-    p.rev_hi = s.values.at("rev.band").arr[1].as_double();
+    const auto band = s.numbers("rev.band");
+    p.rev_lo = band[0];
+    p.rev_hi = band[1];
   }
   return p;
 }
@@ -47,9 +48,9 @@ World world_from_scene(const Scene& s) {
   World w;
   w.width = s.num("box.width");
   w.thickness = s.num("thickness");
-  const auto& g = s.values.at("gravity").arr;
-  w.gx = g[0].as_double();
-  w.gy = g[1].as_double();
+  const auto g = s.numbers("gravity");
+  w.gx = g[0];
+  w.gy = g[1];
   w.mu = s.num("material.friction");
   w.wall_mu = s.has("material.wall_friction") ? s.num("material.wall_friction") : w.mu;
   if (s.has_table("piston")) {

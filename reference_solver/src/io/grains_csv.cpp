@@ -202,8 +202,8 @@ void check_geometry(const GrainsCsv& g, const Scene& sc, double overlap_toleranc
   };
   for (size_t i = 0; i < n; ++i)
     if (!(r[i] > 0)) fail(i, "radius: expected a number > 0, got " + py_repr(r[i]));
-  const Value& wv = sc.values.at("box.width");
-  double width = wv.as_double();
+  const toml::node& wv = sc.at("box.width");
+  double width = as_double(wv);
   for (size_t i = 0; i < n; ++i)
     if (x[i] - r[i] < -wall_tolerance * r[i]) fail(i, "crosses the left wall x = 0 (expected inside the box)");
   for (size_t i = 0; i < n; ++i)
@@ -212,8 +212,8 @@ void check_geometry(const GrainsCsv& g, const Scene& sc, double overlap_toleranc
   for (size_t i = 0; i < n; ++i)
     if (y[i] - r[i] < -wall_tolerance * r[i]) fail(i, "crosses the floor y = 0 (expected inside the box)");
   if (sc.has("piston.y0")) {
-    const Value& yv = sc.values.at("piston.y0");
-    double y0 = yv.as_double();
+    const toml::node& yv = sc.at("piston.y0");
+    double y0 = as_double(yv);
     for (size_t i = 0; i < n; ++i)
       if (y[i] + r[i] > y0 + wall_tolerance * r[i])
         fail(i, "top " + py_repr(y[i] + r[i]) + " is above the piston y0 = " + show(yv) +

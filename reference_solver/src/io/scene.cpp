@@ -64,54 +64,50 @@ std::vector<std::string> split_path(const std::string& p) {
   return parts;
 }
 
-// _lookup: the value at a dotted path, nullptr when absent.
-const Value* lookup(const Value& raw, const std::string& path) {
-  const Value* node = &raw;
+// The value at a dotted path, nullptr when absent.
+const toml::node* lookup(const toml::table& raw, const std::string& path) {
+  const toml::node* node = &raw;
   for (auto& part : split_path(path)) {
     if (!node->is_table()) return nullptr;
-    node = node->find(part);
+    node = node->as_table()->get(part);
     if (!node) return nullptr;
   }
   return node;
 }
 
-bool table_present(const Value& raw, const std::string& table) {
+bool table_present(const toml::table& raw, const std::string& table) {
   return table.empty() || lookup(raw, table) != nullptr;
 }
 
-bool is_int(const Value& v) { return v.kind == Value::Kind::Int; }
+const toml::array& items(const toml::node& v) { return *v.as_array(); }
 
-void check_type(const Ctx& c, const Key& key, const Value& v) {
+void check_type(const Ctx& c, const Key& key, const toml::node& v) {
   const std::string& t = key.type;
   bool ok = false;
-  if (t == "string") ok = v.kind == Value::Kind::String;
-  else if (t == "boolean") ok = v.kind == Value::Kind::Bool;
-  else if (t == "integer") ok = is_int(v);
-  else if (t == "number") ok = v.is_number();
+  if (t == "string") ok = v.is_string();
+  else if (t == "boolean") ok = v.is_boolean();
+  else if (t == "integer") ok = v.is_integer();
+  else if (t == "number") ok = is_number(v);
   else if (t == "number-array") {
-    ok = v.kind == Value::Kind::Array;
-    for (auto& x : v.arr) ok = ok && x.is_number();
+    ok = v.is_array();
+    if (ok)
+      for (auto& x : items(v)) ok = ok && is_number(x);
   }
   if (!ok) {
-    if (t == "number-array" && v.kind == Value::Kind::Array) {
-      for (auto& x : v.arr)
-        if (!x.is_number()) c.fail(key.path, "expected an array of numbers, got an item " + show(x));
+    if (t == "number-array" && v.is_array()) {
+      for (auto& x : items(v))
+        if (!is_number(x)) c.fail(key.path, "expected an array of numbers, got an item " + show(x));
     }
     c.fail(key.path, "expected " + kTypeNames.at(t) + ", got " + show(v));
   }
-  if (t == "number" && !std::isfinite(v.as_double()))
+  if (t == "number" && !std::isfinite(as_double(v)))
     c.fail(key.path, "expected a finite number, got " + show(v));
   if (t == "number-array")
-    for (auto& x : v.arr)
-      if (!std::isfinite(x.as_double())) c.fail(key.path, "expected finite numbers");
+    for (auto& x : items(v))
+      if (!std::isfinite(as_double(x))) c.fail(key.path, "expected finite numbers");
 }
 
-// Python's comparison of two numbers (int/float, exact for ints).
-int cmp_num(const Value& a, const Value& b) {
-  if (is_int(a) && is_int(b)) return a.i < b.i ? -1 : (a.i > b.i ? 1 : 0);
-  double x = a.as_double(), y = b.as_double();
-  return x < y ? -1 : (x > y ? 1 : 0);
-}
+int cmp_num(const toml::node& a, const toml::node& b) { return compare_numbers(a, b); }
 
 struct Op {
   const char* name;
@@ -127,47 +123,49 @@ const Op kEachOps[] = {{"each_min", ">=", [](int s) { return s >= 0; }},
                        {"each_max", "<=", [](int s) { return s <= 0; }},
                        {"each_greater_than", ">", [](int s) { return s > 0; }}};
 
-void check_bounds(const Ctx& c, const Key& key, const Value& v) {
+void check_bounds(const Ctx& c, const Key& key, const toml::node& v) {
   const std::string what = kTypeNames.at(key.type);
-  if (const Value* ch = key.check("choices")) {
+  if (const toml::node* ch = key.check("choices")) {
     bool in = false;
-    for (auto& x : ch->arr) in = in || py_equal(x, v);
+    for (auto& x : items(*ch)) in = in || same_value(x, v);
     if (!in) {
       std::vector<std::string> shown;
-      for (auto& x : ch->arr) shown.push_back(show(x));
+      for (auto& x : items(*ch)) shown.push_back(show(x));
       c.fail(key.path, "expected one of " + join(shown, ", ") + ", got " + show(v));
     }
   }
   for (auto& op : kScalarOps)
-    if (const Value* b = key.check(op.name))
-      if (v.is_number() && !op.ok(cmp_num(v, *b)))
+    if (const toml::node* b = key.check(op.name))
+      if (is_number(v) && !op.ok(cmp_num(v, *b)))
         c.fail(key.path, "expected " + what + " " + op.text + " " + show(*b) + ", got " + show(v));
   if (key.type != "number-array") return;
-  long long n = static_cast<long long>(v.arr.size());
-  if (const Value* b = key.check("length"))
-    if (n != b->i)
+  const toml::array& arr = items(v);
+  long long n = static_cast<long long>(arr.size());
+  if (const toml::node* b = key.check("length"))
+    if (n != b->value_or(0LL))
       c.fail(key.path, "expected an array of " + show(*b) + " numbers, got " + std::to_string(n));
-  if (const Value* b = key.check("min_length"))
-    if (n < b->i)
+  if (const toml::node* b = key.check("min_length"))
+    if (n < b->value_or(0LL))
       c.fail(key.path, "expected at least " + show(*b) + " numbers, got " + std::to_string(n));
   for (auto& op : kEachOps)
-    if (const Value* b = key.check(op.name))
-      for (size_t k = 0; k < v.arr.size(); ++k)
-        if (!op.ok(cmp_num(v.arr[k], *b)))
+    if (const toml::node* b = key.check(op.name))
+      for (size_t k = 0; k < arr.size(); ++k)
+        if (!op.ok(cmp_num(arr[k], *b)))
           c.fail(key.path, "item " + std::to_string(k) + ": expected a number " + op.text + " " +
-                               show(*b) + ", got " + show(v.arr[k]));
-  if (const Value* inc = key.check("increasing"))
-    if (inc->b)
-      for (size_t k = 1; k < v.arr.size(); ++k)
-        if (!(cmp_num(v.arr[k], v.arr[k - 1]) > 0))
+                               show(*b) + ", got " + show(arr[k]));
+  if (const toml::node* inc = key.check("increasing"))
+    if (inc->value_or(false))
+      for (size_t k = 1; k < arr.size(); ++k)
+        if (!(cmp_num(arr[k], arr[k - 1]) > 0))
           c.fail(key.path, "item " + std::to_string(k) + ": expected increasing values, got " +
-                               show(v.arr[k]) + " after " + show(v.arr[k - 1]));
+                               show(arr[k]) + " after " + show(arr[k - 1]));
 }
 
-void walk_unknown(const Ctx& c, const Value& node, const std::string& table) {
+void walk_unknown(const Ctx& c, const toml::table& node, const std::string& table) {
   auto known_keys = c.schema.keys_in(table);
   auto known_tables = c.schema.subtables_of(table);
-  for (auto& [name, value] : node.tbl) {
+  for (auto& [name, vp] : in_document_order(node)) {
+    const toml::node& value = *vp;
     std::string path = table.empty() ? name : table + "." + name;
     const Table* sub = nullptr;
     for (auto& [rel, t] : known_tables)
@@ -177,7 +175,7 @@ void walk_unknown(const Ctx& c, const Value& node, const std::string& table) {
       if (k->leaf() == name) key = k;
     if (sub) {
       if (!value.is_table()) c.fail(path, "expected a table, got " + show(value));
-      walk_unknown(c, value, path);
+      walk_unknown(c, *value.as_table(), path);
     } else if (key) {
       if (value.is_table()) c.fail(path, "expected " + kTypeNames.at(key->type) + ", got a table");
     } else {
@@ -194,10 +192,10 @@ void walk_unknown(const Ctx& c, const Value& node, const std::string& table) {
 }
 
 // _resolve / _applies: a key's effective value for `when` conditions (None when unset).
-std::optional<Value> resolve(const Schema& s, const Value& raw, const std::string& path,
-                             std::vector<std::string> seen);
+const toml::node* resolve(const Schema& s, const toml::table& raw, const std::string& path,
+                          std::vector<std::string> seen);
 
-bool applies(const Schema& s, const Value& raw, const Key& key, std::vector<std::string> seen) {
+bool applies(const Schema& s, const toml::table& raw, const Key& key, std::vector<std::string> seen) {
   if (!key.when_key) return true;
   for (auto& p : seen)
     if (p == key.path) return true;
@@ -205,79 +203,80 @@ bool applies(const Schema& s, const Value& raw, const Key& key, std::vector<std:
   auto cond = resolve(s, raw, *key.when_key, seen);
   if (!cond) return false;
   if (!key.when_in.empty()) {
-    for (auto& x : key.when_in)
-      if (py_equal(*cond, x)) return true;
+    for (auto* x : key.when_in)
+      if (same_value(*cond, *x)) return true;
     return false;
   }
-  return py_equal(*cond, key.when_equals);
+  return same_value(*cond, *key.when_equals);
 }
 
-std::optional<Value> resolve(const Schema& s, const Value& raw, const std::string& path,
-                             std::vector<std::string> seen) {
+const toml::node* resolve(const Schema& s, const toml::table& raw, const std::string& path,
+                          std::vector<std::string> seen) {
   const Key& key = *s.key(path);
-  const Value* v = lookup(raw, path);
+  const toml::node* v = lookup(raw, path);
   const Table& table = *s.table(key.table());
-  if (!table_present(raw, key.table()) && !table.defaults_when_absent) return std::nullopt;
-  if (key.when_key && !applies(s, raw, key, seen)) return std::nullopt;
-  if (v) return *v;
+  if (!table_present(raw, key.table()) && !table.defaults_when_absent) return nullptr;
+  if (key.when_key && !applies(s, raw, key, seen)) return nullptr;
+  if (v) return v;
   return key.default_value;
 }
 
 // The scene's name is one safe file-name component; the history has a bounded size
 // (comparison/scene.py _check_limits, same messages).
-template <class Values>
+using Values = std::map<std::string, const toml::node*>;
+
 void check_limits(const Values& values, const Schema& s, const Ctx& c) {
   auto n = values.find("name");
-  if (n != values.end() && n->second.kind == Value::Kind::String) {
-    const std::string& name = n->second.s;
+  if (n != values.end() && n->second->is_string()) {
+    const std::string& name = n->second->as_string()->get();
     bool ok = !name.empty() && name[0] != '.' &&
               static_cast<long long>(name.size()) <= s.name_max_length &&
               name.find_first_not_of(s.name_characters) == std::string::npos;
     if (!ok)
       c.fail("name", "expected at most " + std::to_string(s.name_max_length) +
                          " letters, digits, \".\", \"_\" or \"-\", not starting with \".\", got " +
-                         show(n->second));
+                         show(*n->second));
   }
   auto st = values.find("snapshot_times");
-  if (st != values.end() && st->second.kind == Value::Kind::Array) {
-    const auto& a = st->second.arr;
+  if (st != values.end() && st->second->is_array()) {
+    const auto& a = items(*st->second);
     auto stem = [](double t) {
       char b[64];
       std::snprintf(b, sizeof b, "%.6f", t);
       return std::string(b);
     };
     for (size_t i = 1; i < a.size(); ++i)
-      if (stem(a[i].as_double()) == stem(a[i - 1].as_double()))
+      if (stem(as_double(a[i])) == stem(as_double(a[i - 1])))
         c.fail("snapshot_times", "item " + std::to_string(i) +
                                      ": expected a time whose file name (%.6f) differs from item " +
                                      std::to_string(i - 1) + "'s, got " + show(a[i]) + " (both " +
-                                     stem(a[i].as_double()) + ")");
+                                     stem(as_double(a[i])) + ")");
   }
   auto d = values.find("duration"), si = values.find("snapshot_interval");
   if (d != values.end() && si != values.end()) {
-    const double q = d->second.as_double() / si->second.as_double();
-    const double have = st != values.end() && st->second.kind == Value::Kind::Array
-                            ? static_cast<double>(st->second.arr.size()) : 0.0;
+    const double q = as_double(*d->second) / as_double(*si->second);
+    const double have = st != values.end() && st->second->is_array()
+                            ? static_cast<double>(items(*st->second).size()) : 0.0;
     const double n = have + (q < 1e300 ? std::floor(q + 1e-9) + 1.0 : HUGE_VAL);
     if (n > static_cast<double>(s.max_snapshots))
       c.fail("snapshot_interval", "expected at most " + std::to_string(s.max_snapshots) +
                                       " snapshots (len(snapshot_times) + floor(duration/snapshot_interval) + 1), got " +
-                                      show(Value::number(n)));
+                                      show(toml::value<double>(n)));
   }
   auto iv = values.find("output_interval");
   if (d != values.end() && iv != values.end()) {
-    const double q = d->second.as_double() / iv->second.as_double();
+    const double q = as_double(*d->second) / as_double(*iv->second);
     const double rows = q < 1e300 ? std::floor(q + 1e-9) + 1.0 : HUGE_VAL;
     if (rows > static_cast<double>(s.max_history_rows))
       c.fail("output_interval", "expected at most " + std::to_string(s.max_history_rows) +
                                     " history rows (floor(duration/output_interval) + 1), got " +
-                                    show(Value::number(rows)));
+                                    show(toml::value<double>(rows)));
   }
 }
 
 }  // namespace
 
-std::pair<std::string, Value> parse_override(const std::string& item) {
+std::pair<std::string, toml::table> parse_override(const std::string& item) {
   auto strip = [](const std::string& s) {
     const char* ws = " \t\n\r\f\v";
     auto b = s.find_first_not_of(ws);
@@ -290,13 +289,16 @@ std::pair<std::string, Value> parse_override(const std::string& item) {
   for (auto& p : split_path(path)) bad = bad || p.empty();
   if (bad) throw SceneError("--set", std::nullopt, "expected key.path=value, got \"" + item + "\"");
   std::string text = strip(item.substr(eq + 1));
-  std::string err;
-  auto doc = parse_toml("v = " + text, err);
-  if (doc && doc->find("v")) return {path, *doc->find("v")};
-  return {path, Value::string(text)};  // bare words: --set piston.control=pressure
+  toml::table v;
+  try {
+    v = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+  }
+  if (v.size() != 1 || !v.get("v")) v = toml::table{{"v", text}};  // bare words: control=pressure
+  return {path, std::move(v)};
 }
 
-void validate_raw(const Value& raw, const std::string& file, const Origins& origins,
+void validate_raw(const toml::table& raw, const std::string& file, const Origins& origins,
                   Scene& out) {
   const Schema& s = schema();
   Ctx c{s, file, origins};
@@ -311,15 +313,15 @@ void validate_raw(const Value& raw, const std::string& file, const Origins& orig
       throw SceneError(file, std::nullopt, "[" + t.path + "]: missing table (required: " + t.doc + ")");
 
   for (auto& key : s.keys)
-    if (const Value* v = lookup(raw, key.path)) {
+    if (const toml::node* v = lookup(raw, key.path)) {
       check_type(c, key, *v);
       check_bounds(c, key, *v);
     }
 
-  std::map<std::string, Value> values;
+  Values values;
   std::vector<std::string> warnings;
   for (auto& key : s.keys) {
-    const Value* v = lookup(raw, key.path);
+    const toml::node* v = lookup(raw, key.path);
     bool table_on = present.count(key.table()) || s.table(key.table())->defaults_when_absent;
     if (!table_on) continue;
     if (key.when_key && !applies(s, raw, key, {})) {
@@ -329,9 +331,9 @@ void validate_raw(const Value& raw, const std::string& file, const Origins& orig
       continue;
     }
     if (v) {
-      values[key.path] = *v;
+      values[key.path] = v;
     } else if (key.default_value) {
-      values[key.path] = *key.default_value;
+      values[key.path] = key.default_value;
     } else if (key.required && present.count(key.table()) && !in_one_of(*s.table(key.table()), key.leaf())) {
       std::string unit = key.unit.empty() ? "" : ", " + key.unit;
       c.fail(key.path, "missing (required" + unit + ": " + key.doc + ")");
@@ -340,13 +342,13 @@ void validate_raw(const Value& raw, const std::string& file, const Origins& orig
 
   for (auto& t : s.tables) {
     if (!present.count(t.path)) continue;
-    const Value& node = t.path.empty() ? raw : *lookup(raw, t.path);
+    const toml::table& node = t.path.empty() ? raw : *lookup(raw, t.path)->as_table();
     if (!t.one_of.empty()) {
       std::vector<const std::vector<std::string>*> given;
       std::vector<std::string> groups;
       for (auto& g : t.one_of) {
         bool any = false;
-        for (auto& k : g) any = any || node.find(k);
+        for (auto& k : g) any = any || node.get(k);
         if (any) given.push_back(&g);
         groups.push_back("(" + join(g, ", ") + ")");
       }
@@ -354,13 +356,13 @@ void validate_raw(const Value& raw, const std::string& file, const Origins& orig
         throw SceneError(file, std::nullopt,
                          "[" + t.path + "]: expected exactly one of " + join(groups, " or "));
       std::vector<std::string> have, missing;
-      for (auto& k : *given[0]) (node.find(k) ? have : missing).push_back(k);
+      for (auto& k : *given[0]) (node.get(k) ? have : missing).push_back(k);
       if (!missing.empty())
         c.fail(t.path + "." + missing[0], "missing (given with " + join(have, ", ") + ")");
     }
     std::vector<std::pair<std::string, size_t>> lengths;
     for (auto& k : t.same_length)
-      if (const Value* v = node.find(k)) lengths.emplace_back(k, v->arr.size());
+      if (const toml::node* v = node.get(k)) lengths.emplace_back(k, items(*v).size());
     std::set<size_t> distinct;
     for (auto& l : lengths) distinct.insert(l.second);
     if (distinct.size() > 1) {
@@ -379,20 +381,22 @@ void validate_raw(const Value& raw, const std::string& file, const Origins& orig
   for (auto& key : s.keys) {
     auto it = values.find(key.path);
     if (it == values.end()) continue;
-    const Value& v = it->second;
-    if (const Value* mk = key.check("max_key")) {
-      auto b = values.find(mk->s);
-      if (b != values.end() && cmp_num(v, b->second) > 0)
-        c.fail(key.path, "expected a number <= " + mk->s + " (" + show(b->second) + "), got " +
+    const toml::node& v = *it->second;
+    if (const toml::node* mk = key.check("max_key")) {
+      const std::string other = mk->value_or(std::string());
+      auto b = values.find(other);
+      if (b != values.end() && cmp_num(v, *b->second) > 0)
+        c.fail(key.path, "expected a number <= " + other + " (" + show(*b->second) + "), got " +
                              show(v));
     }
-    if (const Value* mk = key.check("each_max_key")) {
-      auto b = values.find(mk->s);
+    if (const toml::node* mk = key.check("each_max_key")) {
+      const std::string other = mk->value_or(std::string());
+      auto b = values.find(other);
       if (b != values.end())
-        for (size_t k = 0; k < v.arr.size(); ++k)
-          if (cmp_num(v.arr[k], b->second) > 0)
-            c.fail(key.path, "item " + std::to_string(k) + ": expected a number <= " + mk->s +
-                                 " (" + show(b->second) + "), got " + show(v.arr[k]));
+        for (size_t k = 0; k < items(v).size(); ++k)
+          if (cmp_num(items(v)[k], *b->second) > 0)
+            c.fail(key.path, "item " + std::to_string(k) + ": expected a number <= " + other +
+                                 " (" + show(*b->second) + "), got " + show(items(v)[k]));
     }
   }
   out.values = std::move(values);
@@ -435,7 +439,7 @@ static std::string grains_path(const std::string& scene, const std::string& text
                                const std::string& file, const std::optional<std::string>& origin) {
   auto fail = [&](const std::string& m) { throw SceneError(file, std::string("grains.file"), m, origin); };
   if (text.size() < 4 || text.compare(text.size() - 4, 4, ".csv") != 0)
-    fail("expected a path ending in .csv, got " + show(Value::string(text)));
+    fail("expected a path ending in .csv, got " + show(toml::value<std::string>(text)));
   if (text[0] != '/') {
     size_t k = 0;
     while (k <= text.size()) {
@@ -443,12 +447,18 @@ static std::string grains_path(const std::string& scene, const std::string& text
       if (e == std::string::npos) e = text.size();
       if (text.compare(k, e - k, "..") == 0 && e - k == 2)
         fail("expected a path inside the scene's folder (no \"..\") or an absolute one, got " +
-             show(Value::string(text)));
+             show(toml::value<std::string>(text)));
       k = e + 1;
     }
   }
   // Relative to the scene's folder (std::filesystem: "a/./b" -> "a/b").
   return (std::filesystem::path(scene).parent_path() / text).lexically_normal().string();
+}
+
+std::vector<double> Scene::numbers(const std::string& key) const {
+  std::vector<double> out;
+  for (auto& e : items(at(key))) out.push_back(as_double(e));
+  return out;
 }
 
 Scene load_scene(const std::string& path_arg, const std::vector<std::string>& sets) {
@@ -476,30 +486,37 @@ Scene load_scene(const std::string& path_arg, const std::vector<std::string>& se
     throw SceneError(file, std::nullopt, std::string("invalid TOML: 'utf-8' codec can't decode byte ") +
                      b + " in position " + std::to_string(bad));
   }
-  std::string err;
-  auto parsed = parse_toml(data, err);
-  if (!parsed) throw SceneError(file, std::nullopt, "invalid TOML: " + err);
-  Value raw = std::move(*parsed);
+  auto doc = std::make_shared<toml::table>();
+  try {
+    *doc = toml::parse(data);
+  } catch (const toml::parse_error& e) {
+    auto& b = e.source().begin;
+    throw SceneError(file, std::nullopt, "invalid TOML: " + std::string(e.description()) +
+                                             " (at line " + std::to_string(b.line) + ", column " +
+                                             std::to_string(b.column) + ")");
+  }
+  toml::table& raw = *doc;
 
   // overrides.apply: --set items in order, creating tables as needed.
   Origins origins;
   for (auto& item : sets) {
     auto [path, value] = parse_override(item);
     auto parts = split_path(path);
-    Value* node = &raw;
+    toml::table* node = &raw;
     for (size_t k = 0; k + 1 < parts.size(); ++k) {
-      Value* next = node->find(parts[k]);
-      if (!next) next = &node->set(parts[k], Value::table());
-      node = next;
-      if (!node->is_table()) {
+      toml::node* next = node->get(parts[k]);
+      if (!next) next = &put(*node, parts[k], toml::table());
+      if (!next->is_table()) {
         std::vector<std::string> head(parts.begin(), parts.begin() + k + 1);
         throw SceneError(file, join(head, "."), "is not a table", item);
       }
+      node = next->as_table();
     }
-    node->set(parts.back(), value);
+    put(*node, parts.back(), *value.get("v"));
     origins[path] = item;
   }
   sc.overrides = sets;
+  sc.doc = doc;
   validate_raw(raw, file, origins, sc);
 
   const Schema& s = schema();
@@ -519,16 +536,16 @@ Scene load_scene(const std::string& path_arg, const std::vector<std::string>& se
     where = gf;
     inline_grains = false;
   } else {
-    for (auto* k : {"x", "y", "radius"}) {
-      auto& dst = std::string(k) == "x" ? g.x : std::string(k) == "y" ? g.y : g.radius;
-      for (auto& e : sc.values.at(std::string("grains.") + k).arr) dst.push_back(e.as_double());
-    }
+    g.x = sc.numbers("grains.x");
+    g.y = sc.numbers("grains.y");
+    g.radius = sc.numbers("grains.radius");
   }
   if (sc.has("piston.gap") && !g.radius.empty()) {
     // The piston starts `gap` above the packing's top: its y0, as if given.
     double top = g.y[0] + g.radius[0];
     for (std::size_t k = 1; k < g.radius.size(); ++k) top = std::max(top, g.y[k] + g.radius[k]);
-    sc.values["piston.y0"] = Value::number(top + sc.num("piston.gap"));
+    toml::table& piston = *raw.get_as<toml::table>("piston");
+    sc.values["piston.y0"] = &put(piston, "y0", toml::value<double>(top + sc.num("piston.gap")));
   }
   check_geometry(g, sc, s.overlap_tolerance, s.wall_tolerance, where, inline_grains);
   sc.x = std::move(g.x);

@@ -8,9 +8,9 @@ static const char* const kChecks[] = {
     "choices", "min", "max", "greater_than", "less_than", "max_key", "length",
     "min_length", "each_min", "each_max", "each_greater_than", "each_max_key", "increasing"};
 
-const Value* Key::check(const std::string& name) const {
+const toml::node* Key::check(const std::string& name) const {
   for (auto& c : checks)
-    if (c.first == name) return &c.second;
+    if (c.first == name) return c.second;
   return nullptr;
 }
 
@@ -26,9 +26,9 @@ std::string Key::leaf() const {
 
 std::string Key::when_text() const {
   if (!when_key) return "";
-  if (when_in.empty()) return *when_key + " = " + show(when_equals);
+  if (when_in.empty()) return *when_key + " = " + show(*when_equals);
   std::string t = *when_key + " in [";
-  for (std::size_t k = 0; k < when_in.size(); ++k) t += (k ? ", " : "") + show(when_in[k]);
+  for (std::size_t k = 0; k < when_in.size(); ++k) t += (k ? ", " : "") + show(*when_in[k]);
   return t + "]";
 }
 
@@ -65,72 +65,81 @@ std::vector<std::pair<std::string, const Table*>> Schema::subtables_of(
   return out;
 }
 
-static std::vector<std::string> strings(const Value* v) {
+static std::vector<std::string> strings(const toml::node* v) {
   std::vector<std::string> out;
   if (v)
-    for (auto& e : v->arr) out.push_back(e.s);
+    for (auto& e : *v->as_array()) out.push_back(e.value<std::string>().value());
   return out;
 }
 
-static double fraction(const Value& f) {
-  return static_cast<double>(f.arr.at(0).i) / static_cast<double>(f.arr.at(1).i);
+static double fraction(const toml::node& f) {
+  auto& a = *f.as_array();
+  return a[0].value<double>().value() / a[1].value<double>().value();
 }
 
 Schema parse_schema(const std::string& text) {
-  std::string err;
-  auto raw = parse_toml(text, err);
-  if (!raw) throw std::runtime_error("embedded schema: " + err);
   Schema s;
-  s.raw = *raw;
+  try {
+    s.raw = toml::parse(text);
+  } catch (const toml::parse_error& e) {
+    throw std::runtime_error("embedded schema: " + std::string(e.description()));
+  }
+  const toml::table& raw = s.raw;
+  auto str = [](const toml::table& t, const char* k) { return t[k].value_or(std::string()); };
   s.tables.push_back(Table{"", "top level", true, {}, {}, false});
-  for (auto& t : raw->find("table")->arr) {
+  for (auto& n : *raw["table"].as_array()) {
+    const toml::table& t = *n.as_table();
     Table tb;
-    tb.path = t.find("path")->s;
-    tb.doc = t.find("doc")->s;
-    if (auto* v = t.find("required")) tb.required = v->b;
-    if (auto* v = t.find("one_of"))
-      for (auto& g : v->arr) tb.one_of.push_back(strings(&g));
-    tb.same_length = strings(t.find("same_length"));
-    if (auto* v = t.find("defaults_when_absent")) tb.defaults_when_absent = v->b;
+    tb.path = str(t, "path");
+    tb.doc = str(t, "doc");
+    tb.required = t["required"].value_or(false);
+    if (auto* v = t.get("one_of"))
+      for (auto& g : *v->as_array()) tb.one_of.push_back(strings(&g));
+    tb.same_length = strings(t.get("same_length"));
+    tb.defaults_when_absent = t["defaults_when_absent"].value_or(false);
     s.tables.push_back(tb);
   }
-  for (auto& k : raw->find("key")->arr) {
+  for (auto& n : *raw["key"].as_array()) {
+    const toml::table& k = *n.as_table();
     Key key;
-    key.path = k.find("path")->s;
-    key.type = k.find("type")->s;
-    key.doc = k.find("doc")->s;
-    if (auto* v = k.find("unit")) key.unit = v->s;
-    if (auto* v = k.find("required")) key.required = v->b;
-    if (auto* v = k.find("default")) key.default_value = *v;
-    if (auto* v = k.find("when")) {
-      key.when_key = v->find("key")->s;
-      if (auto* in = v->find("in")) key.when_in = in->arr;
-      else key.when_equals = *v->find("equals");
+    key.path = str(k, "path");
+    key.type = str(k, "type");
+    key.doc = str(k, "doc");
+    key.unit = str(k, "unit");
+    key.required = k["required"].value_or(false);
+    key.default_value = k.get("default");
+    if (auto* w = k.get_as<toml::table>("when")) {
+      key.when_key = str(*w, "key");
+      if (auto* in = w->get_as<toml::array>("in"))
+        for (auto& e : *in) key.when_in.push_back(&e);
+      else key.when_equals = w->get("equals");
     }
     for (const char* c : kChecks)
-      if (auto* v = k.find(c)) key.checks.emplace_back(c, *v);
+      if (auto* v = k.get(c)) key.checks.emplace_back(c, v);
     s.keys.push_back(key);
   }
-  auto* rules = raw->find("rules");
-  s.overlap_tolerance = rules->find("overlap_tolerance")->as_double();
-  s.wall_tolerance = rules->find("wall_tolerance")->as_double();
-  s.max_history_rows = rules->find("max_history_rows")->i;
-  s.max_snapshots = rules->find("max_snapshots")->i;
-  s.max_steps = rules->find("max_steps")->as_double();
-  s.name_characters = rules->find("name_characters")->s;
-  s.name_max_length = rules->find("name_max_length")->i;
-  for (auto& [name, p] : raw->find("pattern")->tbl) {
+  const toml::table& rules = *raw["rules"].as_table();
+  s.overlap_tolerance = rules["overlap_tolerance"].value_or(0.0);
+  s.wall_tolerance = rules["wall_tolerance"].value_or(0.0);
+  s.max_history_rows = rules["max_history_rows"].value_or(0LL);
+  s.max_snapshots = rules["max_snapshots"].value_or(0LL);
+  s.max_steps = rules["max_steps"].value_or(0.0);
+  s.name_characters = str(rules, "name_characters");
+  s.name_max_length = rules["name_max_length"].value_or(0LL);
+  for (auto& [name, p] : *raw["pattern"].as_table()) {
     std::vector<Fragment> frags;
-    for (auto& f : p.find("fragments")->arr)
-      frags.push_back({fraction(*f.find("r")), fraction(*f.find("x")), fraction(*f.find("y"))});
-    s.patterns[name] = frags;
+    for (auto& f : *p.as_table()->get_as<toml::array>("fragments")) {
+      const toml::table& ft = *f.as_table();
+      frags.push_back({fraction(*ft.get("r")), fraction(*ft.get("x")), fraction(*ft.get("y"))});
+    }
+    s.patterns[std::string(name.str())] = frags;
   }
-  auto* out = raw->find("output");
-  s.output_format = static_cast<int>(out->find("format")->i);
-  s.history_columns = strings(out->find("history_columns"));
-  s.breakage_columns = strings(out->find("breakage_columns"));
-  s.grains_columns = strings(out->find("grains_columns"));
-  s.contacts_columns = strings(out->find("contacts_columns"));
+  const toml::table& out = *raw["output"].as_table();
+  s.output_format = out["format"].value_or(1);
+  s.history_columns = strings(out.get("history_columns"));
+  s.breakage_columns = strings(out.get("breakage_columns"));
+  s.grains_columns = strings(out.get("grains_columns"));
+  s.contacts_columns = strings(out.get("contacts_columns"));
   return s;
 }
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "value.hpp"
+#include "toml_node.hpp"
 
 namespace dem2d {
 
@@ -15,13 +15,14 @@ extern const char* const kSchemaText;  // generated from scenes/schema.toml
 struct Key {
   std::string path, type, doc, unit;
   bool required = false;
-  std::optional<Value> default_value;
+  // Nodes of the parsed schema (Schema::raw), which lives as long as the program.
+  const toml::node* default_value = nullptr;
   std::optional<std::string> when_key;
-  Value when_equals;               // when = { key, equals }
-  std::vector<Value> when_in;      // when = { key, in = [...] } (then when_equals unused)
+  const toml::node* when_equals = nullptr;  // when = { key, equals }
+  std::vector<const toml::node*> when_in;   // when = { key, in = [...] } (then no equals)
   std::string when_text() const;   // 'k = "v"' or 'k in ["a", "b"]', as in messages
-  std::vector<std::pair<std::string, Value>> checks;  // name -> bound, schema order irrelevant
-  const Value* check(const std::string& name) const;
+  std::vector<std::pair<std::string, const toml::node*>> checks;  // name -> bound
+  const toml::node* check(const std::string& name) const;
   std::string table() const;  // "piston" for "piston.velocity", "" at top level
   std::string leaf() const;
 };
@@ -39,6 +40,9 @@ struct Fragment {
 };
 
 struct Schema {
+  Schema() = default;
+  Schema(const Schema&) = delete;  // keys point into raw
+  Schema(Schema&&) = default;      // (toml++ nodes keep their addresses when moved)
   std::vector<Key> keys;      // declaration order
   std::vector<Table> tables;  // "" first, then declaration order
   double overlap_tolerance = 0, wall_tolerance = 0;
@@ -48,7 +52,7 @@ struct Schema {
   std::map<std::string, std::vector<Fragment>> patterns;
   std::vector<std::string> history_columns, breakage_columns, grains_columns, contacts_columns;
   int output_format = 1;
-  Value raw;
+  toml::table raw;
 
   const Key* key(const std::string& path) const;
   const Table* table(const std::string& path) const;

@@ -72,12 +72,10 @@ Json run_head(const Scene& sc, double dt) {
     const std::string prefix = "engine.reference.";
     if (k.compare(0, prefix.size(), prefix) != 0) continue;
     std::string leaf = k.substr(prefix.size());
-    switch (v.kind) {
-      case Value::Kind::Float: par[leaf] = v.f; break;
-      case Value::Kind::Int: par[leaf] = static_cast<long long>(v.i); break;
-      case Value::Kind::Bool: par[leaf] = v.b; break;
-      default: par[leaf] = v.s;
-    }
+    if (v->is_floating_point()) par[leaf] = v->as_floating_point()->get();
+    else if (v->is_integer()) par[leaf] = static_cast<long long>(v->as_integer()->get());
+    else if (v->is_boolean()) par[leaf] = v->as_boolean()->get();
+    else par[leaf] = v->value_or(std::string());
   }
   meta["parameters"] = par;
   meta["dt"] = dt;
@@ -220,7 +218,7 @@ Json write_snapshot(RunWriter& out, Simulation& sim, double requested, double t)
 // per file name (%.6f), increasing (comparison/scene.py Scene.snapshot_schedule).
 std::vector<double> snapshot_schedule(const Scene& sc) {
   std::vector<double> times;
-  for (auto& v : sc.values.at("snapshot_times").arr) times.push_back(v.as_double());
+  for (double v : sc.numbers("snapshot_times")) times.push_back(v);
   if (sc.has("snapshot_interval")) {
     const double iv = sc.num("snapshot_interval");
     std::set<std::string> stems;
