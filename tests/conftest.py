@@ -53,3 +53,33 @@ radius = [0.005, 0.005]
 @pytest.fixture
 def base_scene():
     return BASE_SCENE
+
+
+# ---------------------------------------------------------------- xdist scheduling
+# `make test` runs `-n 2 --dist loadfile`: a file goes to one worker, files in collection
+# order. Two changes, neither affecting what a test checks: files that share a costly
+# per-process set-up form one unit (the stored-curve runs of engine_runs.py, made once per
+# worker process, serve test_regression and test_verify: on two workers they were made
+# twice), and the longest units start first, so that no long file starts last.
+SHARED_UNITS = {"tests/test_verify.py": "tests/test_regression.py"}
+LONGEST_FIRST = ("tests/test_regression.py", "tests/test_verify.py", "tests/test_yade_runs.py",
+                 "tests/test_yade_press_friction.py", "tests/test_report.py",
+                 "tests/test_robust_out.py", "tests/test_yade_screen.py")
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {f: k for k, f in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda it: rank.get(it.nodeid.split("::", 1)[0], len(rank)))  # stable
+
+
+def pytest_xdist_make_scheduler(config, log):
+    if config.getoption("dist") != "loadfile":
+        return None
+    from xdist.scheduler import LoadFileScheduling
+
+    class SharedUnits(LoadFileScheduling):
+        def _split_scope(self, nodeid):
+            scope = super()._split_scope(nodeid)
+            return SHARED_UNITS.get(scope, scope)
+
+    return SharedUnits(config, log)
