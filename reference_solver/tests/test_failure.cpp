@@ -14,30 +14,11 @@ using namespace dem2d;
 using namespace dem2d_test;
 
 namespace {
-const char* kJam = R"(name = "jam"
-thickness = 0.01
-gravity = [0.0, -9.81]
-duration = 0.0005
-output_interval = 0.0001
-[material]
-density = 1000.0
-friction = 0.2
-[box]
-width = 0.02
-[piston]
-y0 = 0.01
-control = "velocity"
-velocity = 0.5
-[grains]
-x = [0.01]
-y = [0.005]
-radius = [0.005]
-)";
 
 double piston_force_with_cap(int cap) {
   // Plain Gauss-Seidel: its impulses grow linearly with the sweeps along the jam's
   // self-stress (Anderson's extrapolation, refused there, makes them erratic instead).
-  Scene sc = scene_from_text(kJam, {"engine.reference.max_iterations=" + std::to_string(cap),
+  Scene sc = scene_from_text(kJamScene, {"engine.reference.max_iterations=" + std::to_string(cap),
                                     "engine.reference.jam_window=0",
                                     "engine.reference.anderson_memory=0",
                                     "engine.reference.newton_iterations=0"});
@@ -51,7 +32,7 @@ double piston_force_with_cap(int cap) {
 }  // namespace
 
 TEST(Jam, EveryStepFlaggedNotConverged) {
-  Scene sc = scene_from_text(kJam);
+  Scene sc = scene_from_text(kJamScene);
   Simulation sim(world_from_scene(sc), parameters_from_scene(sc));
   StepRecord rec;
   for (int k = 0; k < 20; ++k) {
@@ -73,7 +54,7 @@ TEST(Jam, ImpulseGrowsWithTheCap) {
 // certificate.hpp), says so, stops there and breaks nothing.
 TEST(Jam, RunProvesNoSolutionAndStops) {
   std::string d = temp_dir();
-  std::string scene = write_file(d, "jam.toml", kJam);
+  std::string scene = write_file(d, "jam.toml", kJamScene);
   RunOptions o;
   o.scene = scene;
   o.out = d + "/out";

@@ -15,14 +15,7 @@ using namespace dem2d;
 using namespace dem2d_test;
 
 TEST(Fc2d, DumpReadSolve) {
-  std::string d = temp_dir();
-  RunOptions o;
-  o.scene = "scenes/verification/column.toml";
-  o.out = d + "/out";
-  o.dump_steps = {5};
-  o.dump_dir = d;
-  EXPECT_EQ(run_command(o), 0);
-  Fc2dProblem p = read_fc2d(d + "/step5.fc2d.dat");
+  Fc2dProblem p = read_fc2d(dump_column_step(5));
   ASSERT_EQ(p.contacts, 3);  // floor-0, 0-1, 1-2
   // Symmetry and the disc-wall block.
   for (int a = 0; a < p.contacts; ++a)
@@ -62,17 +55,11 @@ TEST(Fc2d, DumpReadSolve) {
 }
 
 TEST(Fc2d, ReportsWhenTheToleranceIsNotReached) {
-  std::string d = temp_dir();
-  RunOptions o;
-  o.scene = "scenes/verification/column.toml";
-  o.out = d + "/out";
-  o.dump_steps = {1};
-  o.dump_dir = d;
-  EXPECT_EQ(run_command(o), 0);
-  Fc2dProblem p = read_fc2d(d + "/step1.fc2d.dat");
+  const std::string dump = dump_column_step(1);
+  Fc2dProblem p = read_fc2d(dump);
   LocalSolveOptions lo;
   lo.tolerance = 1e-14;
   lo.max_iterations = 3;
   EXPECT_FALSE(local_solve(p, lo).converged);
-  EXPECT_EQ(local_solve_command({d + "/step1.fc2d.dat", "--tolerance", "1e-14", "--max-iterations", "3"}), 3);
+  EXPECT_EQ(local_solve_command({dump, "--tolerance", "1e-14", "--max-iterations", "3"}), 3);
 }

@@ -25,22 +25,6 @@ using namespace dem2d_test;
 
 namespace {
 
-const char* kDisc = R"(name = "disc"
-thickness = 0.01
-gravity = [0.0, -9.81]
-duration = 0.01
-output_interval = 0.001
-[material]
-density = 1000.0
-friction = 0.2
-[box]
-width = 0.04
-[grains]
-x = [0.02]
-y = [0.005]
-radius = [0.005]
-)";
-
 // Three discs stacked exactly (gaps 0), at rest.
 const char* kColumn = R"(name = "column"
 thickness = 0.01
@@ -168,7 +152,7 @@ TEST(NaturalMap, JacobianMatchesFiniteDifferences) {
 }
 
 TEST(Newton, DiscOnTheFloorGetsExactlyItsWeightTimesH) {
-  auto p = capture_step(kDisc, {}, 0, 1);
+  auto p = capture_step(kDiscScene, {}, 0, 1);
   ASSERT_EQ(p->contacts().size(), 1u);
   p->cold();
   const NewtonResult r = newton_solve(p->contacts(), p->bodies(), p->nbodies(), p->metric,
@@ -260,25 +244,7 @@ TEST(Newton, FinishesCappedGaussSeidelUnderAPressurePiston) {
 // The single disc squeezed by the velocity piston has no solution: Newton gives up (stall
 // or cap), finite, with the state consistent.
 TEST(Newton, JamIsNotConvergedAndStaysFinite) {
-  auto p = capture_step(R"(name = "jam"
-thickness = 0.01
-gravity = [0.0, -9.81]
-duration = 0.0005
-output_interval = 0.0001
-[material]
-density = 1000.0
-friction = 0.2
-[box]
-width = 0.02
-[piston]
-y0 = 0.01
-control = "velocity"
-velocity = 0.5
-[grains]
-x = [0.01]
-y = [0.005]
-radius = [0.005]
-)", {}, 0, 20);
+  auto p = capture_step(kJamScene, {}, 0, 20);
   NewtonOptions o = p->options(1e-6);
   o.max_iterations = 30;
   const NewtonResult r = newton_solve(p->contacts(), p->bodies(), p->nbodies(), p->metric, o);
@@ -291,14 +257,8 @@ radius = [0.005]
 }
 
 TEST(Newton, LocalSolveOnADumpedStep) {
-  std::string d = temp_dir();
-  RunOptions o;
-  o.scene = "scenes/verification/column.toml";
-  o.out = d + "/out";
-  o.dump_steps = {1};
-  o.dump_dir = d;
-  EXPECT_EQ(run_command(o), 0);
-  Fc2dProblem p = read_fc2d(d + "/step1.fc2d.dat");
+  const std::string dump = dump_column_step(1);
+  Fc2dProblem p = read_fc2d(dump);
   LocalSolveOptions lo;
   lo.tolerance = 1e-12;
   lo.newton_only = true;
@@ -314,6 +274,6 @@ TEST(Newton, LocalSolveOnADumpedStep) {
   r = local_solve(p, lo);
   EXPECT_EQ(r.iterations, 3);
   EXPECT_TRUE(r.converged);
-  EXPECT_EQ(local_solve_command({d + "/step1.fc2d.dat", "--tolerance", "1e-12", "--max-iterations",
+  EXPECT_EQ(local_solve_command({dump, "--tolerance", "1e-12", "--max-iterations",
                                  "3", "--newton"}), 0);
 }

@@ -24,21 +24,7 @@ void run_steps(Simulation& sim, int n) {
 }  // namespace
 
 TEST(Statics, DiscAtRestOnFloor) {
-  Scene sc = scene_from_text(R"(name = "disc"
-thickness = 0.01
-gravity = [0.0, -9.81]
-duration = 0.01
-output_interval = 0.001
-[material]
-density = 1000.0
-friction = 0.2
-[box]
-width = 0.04
-[grains]
-x = [0.02]
-y = [0.005]
-radius = [0.005]
-)", {"engine.reference.tolerance=1e-12"});
+  Scene sc = scene_from_text(kDiscScene, {"engine.reference.tolerance=1e-12"});
   Simulation sim(world_from_scene(sc), parameters_from_scene(sc));
   run_steps(sim, 20);
   const double T = 0.01, r = 0.005, m = 1000.0 * M_PI * r * r * T, W = m * 9.81;
