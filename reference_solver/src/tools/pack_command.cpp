@@ -1,5 +1,6 @@
 // `dem2d pack` and `dem2d tile`: their arguments, the packing written as a grains CSV with
 // its provenance in '#' lines, and the scene beside it (--scene-out).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
