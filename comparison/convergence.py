@@ -29,6 +29,7 @@ import pandas as pd
 
 from . import align, ensemble, metrics, quantities, runner
 from .paths import DEM2D, REPO
+from .readme import put as readme_put
 from .runio import RunFormatError, read_run
 from .scene import load_scene
 
@@ -309,13 +310,7 @@ def stiffness_markdown(res):
 
 
 def put_in_readme(kind, text, readme=README):
-    begin, end = f"<!-- convergence:{kind}:begin -->", f"<!-- convergence:{kind}:end -->"
-    s = readme.read_text()
-    if begin not in s or end not in s:
-        return False
-    a, b = s.index(begin) + len(begin), s.index(end)
-    readme.write_text(s[:a] + "\n" + text + "\n" + s[b:])
-    return True
+    return readme_put(f"convergence:{kind}", text, readme)
 
 
 def main(kind="all", mode="full", jobs=2, seed=None):

@@ -33,3 +33,21 @@ def test_sweep_reuses_and_writes_the_page(tmp_path, tiny_mode):
     snaps = pd.read_csv(tmp_path / "results" / "granulometry" / "tiny" / "stats" / "snapshots.csv")
     assert set(snaps["snapshot"]) == {0.0, 0.003}
     assert snaps["contacts_n"].min() > 50
+    # README's table is generated from the same statistics (here: one run, one engine)
+    from comparison import readme
+    from comparison.granulometry import report
+    stats, _ = study.collect(tiny_mode, tmp_path)
+    table_md = report.readme_table(stats)
+    row = [ln for ln in table_md.splitlines() if ln.startswith("| mono |")]
+    assert len(row) == 1 and row[0].count("|") == 10 and "—" not in row[0], table_md
+    strong = _last(snaps)["strong_fraction"].iloc[0]
+    assert f"{100 * strong:.0f} %" in row[0]
+    fake = tmp_path / "README.md"
+    fake.write_text("before\n<!-- granulometry:begin -->\nold\n<!-- granulometry:end -->\nafter\n")
+    assert readme.put("granulometry", table_md, fake)
+    assert fake.read_text() == (f"before\n<!-- granulometry:begin -->\n{table_md}\n"
+                                "<!-- granulometry:end -->\nafter\n")
+
+
+def _last(snaps):
+    return snaps[snaps["snapshot"] == snaps["snapshot"].max()]

@@ -611,3 +611,35 @@ def build(stats, table_df, mode, out, sweep_seconds=None, client=None):
     path.write_text(page("Granulometry study: forces, fragmentation, behaviour", sub,
                          "\n".join(P.parts)))
     return path
+
+
+def readme_table(stats):
+    """README's granulometry table: per family, reference / YADE means over the seeds of the
+    page's own columns (pooled β ± sd and α of the normal forces; the strong network's
+    fraction and share of p and Hardin's B_r at the last snapshot; breakages, floor/piston
+    and Janssen's ratio per run)."""
+    fams, engines = _fams(stats), _engines(stats)
+    snaps = _last_snapshot(stats["snapshots"]).merge(pooled_forces(stats)[0],
+                                                     on=["family", "seed", "engine"], how="left")
+    summ = stats["summary"]
+    cols = [("β normal", snaps, "pooled_beta_n", "pm"), ("α normal", snaps, "pooled_alpha_n", ".2f"),
+            ("strong fraction", snaps, "strong_fraction", "%"),
+            ("its share of p", snaps, "p_share_strong", "%"), ("Hardin B_r", snaps, "hardin_Br", "%"),
+            ("breakages", summ, "breakages", ".0f"), ("floor/piston", summ, "floor_ratio", ".2f"),
+            ("Janssen", summ, "janssen_ratio", ".2f")]
+
+    def cell(df, f, e, c, how):
+        g = df[(df["family"] == f) & (df["engine"] == e)]
+        m, s, n = _ms(g[c]) if c in g and len(g) else (math.nan, math.nan, 0)
+        if not n:
+            return "—"
+        if how == "pm":
+            return f"{m:.2f} ± {s:.2g}"
+        return f"{100 * m:.0f} %" if how == "%" else format(m, how)
+
+    lines = ["| family | " + " | ".join(lab for lab, *_ in cols) + " |",
+             "|---|" + "---|" * len(cols)]
+    for f in fams:
+        lines.append(f"| {f} | " + " | ".join(" / ".join(cell(df, f, e, c, how) for e in engines)
+                                              for _, df, c, how in cols) + " |")
+    return "\n".join(lines)
