@@ -1,5 +1,6 @@
 """The report's figures (matplotlib Agg), each returned as PNG bytes."""
 import io
+import warnings
 
 import matplotlib
 
@@ -324,7 +325,8 @@ def ensemble_curves(members, panels=ENSEMBLE_PANELS):
             v = scale * _on_grid(cs, col, grid)
             for row in v:
                 ax.plot(1e3 * grid, row, color=c, lw=0.5, alpha=0.35)
-            with np.errstate(all="ignore"):
+            with warnings.catch_warnings():   # grid points past every member's end: NaN
+                warnings.simplefilter("ignore", RuntimeWarning)
                 m = np.nanmean(v, axis=0)
                 s = np.nanstd(v, axis=0)
             ax.plot(1e3 * grid, m, color=c, lw=2, label=f"{eng} (mean of {len(cs)})")
