@@ -141,16 +141,16 @@ struct TableSpace {
   Body* b;
   std::size_t nb;
   const SolveOptions& o;
-  std::vector<Body> prev;
+  std::vector<Body> prev{};
   TableImpulses imp{c, b};
-  std::vector<double> sfix;
+  std::vector<double> sfix{};
   bool frozen = false;
   const double* weights() { return o.wn; }
   void sweep(bool sums, double& d2, double& r2) {
     gs_sweep(c, b, o.local_iterations, o.wn, o.wt, d2, r2, sums, frozen ? sfix.data() : nullptr);
   }
-  std::vector<Body> kept_b;
-  std::vector<std::pair<double, double>> kept_r;
+  std::vector<Body> kept_b{};
+  std::vector<std::pair<double, double>> kept_r{};
   void keep() {
     kept_b.assign(b, b + nb);
     kept_r.resize(c.size());
@@ -186,9 +186,9 @@ struct ViewSpace {
   Body* b;
   ContactView& v;
   const SolveOptions& o;
-  std::vector<BodyVel> prev;
+  std::vector<BodyVel> prev{};
   ViewImpulses imp{v};
-  std::vector<double> wslot;  // W_nn per slot, contiguous (Anderson's weights)
+  std::vector<double> wslot{};  // W_nn per slot, contiguous (Anderson's weights)
   const double* weights() {
     wslot.resize(v.slots);
     for (std::size_t k = 0; k < v.slots; ++k) wslot[k] = v.wn(k);
@@ -199,8 +199,8 @@ struct ViewSpace {
     freeze_view(v);
     frozen = true;
   }
-  std::vector<BodyVel> kept_v;
-  std::vector<std::pair<double, double>> kept_r;
+  std::vector<BodyVel> kept_v{};
+  std::vector<std::pair<double, double>> kept_r{};
   void keep() {
     kept_v = v.v;
     kept_r.resize(v.slots);
@@ -365,12 +365,12 @@ SolveResult gauss_seidel(std::vector<Contact>& c, Body* b, std::size_t nb,
     return res;
   }
   if (o.order == SolveOrder::Sequential) {
-    TableSpace sp{c, b, nb, o, {}};
+    TableSpace sp{c, b, nb, o};
     return solve(sp, metric, o);
   }
   static thread_local ContactView view;
   view.build(c, b, nb, o.qn, o.qt, o.wn, o.wt, o.local_iterations);
-  ViewSpace sp{c, b, view, o, {}};
+  ViewSpace sp{c, b, view, o};
   return solve(sp, metric, o);
 }
 
