@@ -72,6 +72,7 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=lambda it: rank.get(it.nodeid.split("::", 1)[0], len(rank)))  # stable
 
 
+@pytest.hookimpl(optionalhook=True)   # a hook of xdist: pytest without it runs too
 def pytest_xdist_make_scheduler(config, log):
     if config.getoption("dist") != "loadfile":
         return None
