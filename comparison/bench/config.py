@@ -75,6 +75,7 @@ class Plan:
     # kernel: lattice sizes (grains; about 3 contacts each) and repetitions
     kernel_sizes: tuple = ()
     kernel_repeats: int = 3
+    memory_sizes: tuple = ()         # lattices run once, sequential: bytes per grain
     # scaling
     scale_sizes: tuple = ()
     scale_yade_sizes: tuple = ()
@@ -107,6 +108,7 @@ def plan(mode):
             stab_dt=(1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3),
             jam_caps=(10, 30, 100, 300, 1000, 3000, 10000, 30000, 100000),
             kernel_sizes=(300, 3000, 30000, 300000),
+            memory_sizes=(1000000,),
             scale_sizes=(100, 1000, 10000, 100000),
             scale_yade_sizes=(100, 1000, 10000, 100000),
             sic_tols=(1e-2, 1e-3, 1e-4, 1e-5, 1e-6),

@@ -9,7 +9,9 @@ defaults otherwise: 3 local bipotential iterations, Anderson memory 3) after a w
 figure = solve seconds / (contacts x sweeps). Variants: the paper's sequential order on 1
 thread, the coloured order on 1 and 2 threads. Memory: the process's peak RSS (VmHWM) per
 grain. Every figure is the median of `plan.kernel_repeats` runs, taken in rounds (all
-variants once, then again) so that a load change hits every variant alike.
+variants once, then again) so that a load change hits every variant alike. The lattices of
+`plan.memory_sizes` (10^6 grains in full mode) run once, sequential order only, one step:
+the memory per grain where three variants times three repeats would cost minutes.
 """
 import math
 import statistics
@@ -27,7 +29,7 @@ VARIANTS = {                     # name: overrides
                             "engine.reference.threads=2"],
 }
 # (steps, warm-up) per lattice size: enough solve time to time, little at 10^6
-STEPS = {300: (40, 5), 3000: (10, 2), 30000: (4, 1), 300000: (2, 1)}
+STEPS = {300: (40, 5), 3000: (10, 2), 30000: (4, 1), 300000: (2, 1), 1000000: (1, 0)}
 
 
 def lattice(n, where):
@@ -66,6 +68,30 @@ def _one(scene, steps, warmup, sets, timeout):
         return {"error": str(e)}
 
 
+def _row(grains, variant, ds):
+    """The kernel.csv row of one lattice and variant from its runs (medians; errors kept)."""
+    ok = [d for d in ds if "error" not in d]
+    row = {"grains": grains, "variant": variant, "runs": len(ok)}
+    if not ok:
+        row["error"] = ds[0]["error"]
+        return row
+    ns = [d["gs_ns_per_contact_iteration"] for d in ok]
+    rss = max(d["process_rss_kb"] for d in ok)
+    row.update(contacts=statistics.median(d["mean_contacts"] for d in ok),
+               ns_per_contact_sweep=statistics.median(ns), ns_min=min(ns), ns_max=max(ns),
+               detect_ns_per_grain=statistics.median(d["detect_ns_per_grain"] for d in ok),
+               peak_rss_mb=rss / 1024, bytes_per_grain=1024 * rss / grains)
+    return row
+
+
+def _logged(ctx, row):
+    ctx.log(f"kernel {row['grains']} grains, {row['variant']}: "
+            + (f"{row['ns_per_contact_sweep']:.1f} ns/contact/sweep ({row['contacts']:.0f} "
+               f"contacts, {row['bytes_per_grain']:.0f} bytes per grain)"
+               if "error" not in row else row["error"]))
+    return row
+
+
 def run(ctx):
     where = ctx.out / "packings" / "kernel"
     rows = []
@@ -76,25 +102,14 @@ def run(ctx):
         for _ in range(ctx.plan.kernel_repeats):
             for v, sets in VARIANTS.items():
                 got[v].append(_one(scene, steps, warm, sets, ctx.plan.timeout))
-        for v, ds in got.items():
-            ok = [d for d in ds if "error" not in d]
-            row = {"grains": grains, "variant": v, "runs": len(ok)}
-            if not ok:
-                row["error"] = ds[0]["error"]
-            else:
-                ns = [d["gs_ns_per_contact_iteration"] for d in ok]
-                row.update(contacts=statistics.median(d["mean_contacts"] for d in ok),
-                           ns_per_contact_sweep=statistics.median(ns),
-                           ns_min=min(ns), ns_max=max(ns),
-                           detect_ns_per_grain=statistics.median(d["detect_ns_per_grain"]
-                                                                 for d in ok),
-                           peak_rss_mb=max(d["process_rss_kb"] for d in ok) / 1024,
-                           bytes_per_grain=1024 * max(d["process_rss_kb"] for d in ok) / grains)
-            rows.append(row)
-            ctx.log(f"kernel {grains} grains, {v}: "
-                    + (f"{row['ns_per_contact_sweep']:.1f} ns/contact/sweep "
-                       f"({row['contacts']:.0f} contacts)" if "error" not in row
-                       else row["error"]))
+        rows += [_logged(ctx, _row(grains, v, ds)) for v, ds in got.items()]
+        ctx.csv(rows, "kernel")
+    seq = "sequential, 1 thread"
+    for n in ctx.plan.memory_sizes:
+        scene, grains = lattice(n, where)
+        steps, warm = STEPS.get(n, (1, 0))
+        rows.append(_logged(ctx, _row(grains, seq, [_one(scene, steps, warm, VARIANTS[seq],
+                                                         ctx.plan.timeout)])))
         ctx.csv(rows, "kernel")
     speedup = {}
     for n in {r["grains"] for r in rows}:
