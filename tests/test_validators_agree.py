@@ -48,3 +48,11 @@ def test_the_validators_agree(case, grains, prefix, expect, tmp_path):
 def test_integers_beyond_64_bits_are_rejected_by_both(value, tmp_path):
     cpp, py, err = _both(_scene(tmp_path, GOOD), [f"engine.reference.max_iterations={value}"])
     assert (cpp, py) == (2, 2), err
+
+
+@pytest.mark.parametrize("value,expect", [("9007199254740993", 0), ("-9007199254740993", 2)])
+def test_integers_beyond_2_to_the_53_meet_float_bounds_alike(value, expect, tmp_path):
+    # box.width > 0.0: an integer no double holds exactly is still compared as a number
+    # (found by test_loader_properties: dem2d read it as 0 after the toml++ change)
+    cpp, py, err = _both(_scene(tmp_path, GOOD), [f"box.width={value}"])
+    assert (cpp, py) == (expect, expect), err

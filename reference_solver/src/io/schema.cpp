@@ -74,7 +74,7 @@ static std::vector<std::string> strings(const toml::node* v) {
 
 static double fraction(const toml::node& f) {
   auto& a = *f.as_array();
-  return a[0].value<double>().value() / a[1].value<double>().value();
+  return as_double(a[0]) / as_double(a[1]);
 }
 
 Schema parse_schema(const std::string& text) {
@@ -119,11 +119,11 @@ Schema parse_schema(const std::string& text) {
     s.keys.push_back(key);
   }
   const toml::table& rules = *raw["rules"].as_table();
-  s.overlap_tolerance = rules["overlap_tolerance"].value_or(0.0);
-  s.wall_tolerance = rules["wall_tolerance"].value_or(0.0);
+  s.overlap_tolerance = as_double(*rules.get("overlap_tolerance"));
+  s.wall_tolerance = as_double(*rules.get("wall_tolerance"));
   s.max_history_rows = rules["max_history_rows"].value_or(0LL);
   s.max_snapshots = rules["max_snapshots"].value_or(0LL);
-  s.max_steps = rules["max_steps"].value_or(0.0);
+  s.max_steps = as_double(*rules.get("max_steps"));
   s.name_characters = str(rules, "name_characters");
   s.name_max_length = rules["name_max_length"].value_or(0LL);
   for (auto& [name, p] : *raw["pattern"].as_table()) {

@@ -18,7 +18,12 @@ std::string show(const toml::node& v) {
 
 bool is_number(const toml::node& v) { return v.is_integer() || v.is_floating_point(); }
 
-double as_double(const toml::node& v) { return v.value<double>().value_or(0.0); }
+// An integer as the nearest double (toml++'s value<double>() refuses integers beyond 2^53).
+double as_double(const toml::node& v) {
+  if (auto* i = v.as_integer()) return static_cast<double>(i->get());
+  if (auto* f = v.as_floating_point()) return f->get();
+  return 0.0;
+}
 
 int compare_numbers(const toml::node& a, const toml::node& b) {
   if (a.is_integer() && b.is_integer()) {
