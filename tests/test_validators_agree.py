@@ -56,3 +56,9 @@ def test_integers_beyond_2_to_the_53_meet_float_bounds_alike(value, expect, tmp_
     # (found by test_loader_properties: dem2d read it as 0 after the toml++ change)
     cpp, py, err = _both(_scene(tmp_path, GOOD), [f"box.width={value}"])
     assert (cpp, py) == (expect, expect), err
+
+
+def test_an_override_whose_text_holds_more_toml_takes_its_v_in_both(tmp_path):
+    # tomllib.loads("v = 0.05\nw = 2")["v"]: the value is 0.05, the rest is ignored
+    cpp, py, err = _both(_scene(tmp_path, GOOD), ["box.width=0.05\nw = 2"])
+    assert (cpp, py) == (0, 0), err

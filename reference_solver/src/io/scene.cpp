@@ -294,7 +294,7 @@ std::pair<std::string, toml::table> parse_override(const std::string& item) {
     v = toml::parse("v = " + text);
   } catch (const toml::parse_error&) {
   }
-  if (v.size() != 1 || !v.get("v")) v = toml::table{{"v", text}};  // bare words: control=pressure
+  if (!v.get("v")) v = toml::table{{"v", text}};  // bare words: control=pressure
   return {path, std::move(v)};
 }
 
