@@ -107,8 +107,6 @@ void check_type(const Ctx& c, const Key& key, const toml::node& v) {
       if (!std::isfinite(as_double(x))) c.fail(key.path, "expected finite numbers");
 }
 
-int cmp_num(const toml::node& a, const toml::node& b) { return compare_numbers(a, b); }
-
 struct Op {
   const char* name;
   const char* text;
@@ -136,7 +134,7 @@ void check_bounds(const Ctx& c, const Key& key, const toml::node& v) {
   }
   for (auto& op : kScalarOps)
     if (const toml::node* b = key.check(op.name))
-      if (is_number(v) && !op.ok(cmp_num(v, *b)))
+      if (is_number(v) && !op.ok(compare_numbers(v, *b)))
         c.fail(key.path, "expected " + what + " " + op.text + " " + show(*b) + ", got " + show(v));
   if (key.type != "number-array") return;
   const toml::array& arr = items(v);
@@ -150,13 +148,13 @@ void check_bounds(const Ctx& c, const Key& key, const toml::node& v) {
   for (auto& op : kEachOps)
     if (const toml::node* b = key.check(op.name))
       for (size_t k = 0; k < arr.size(); ++k)
-        if (!op.ok(cmp_num(arr[k], *b)))
+        if (!op.ok(compare_numbers(arr[k], *b)))
           c.fail(key.path, "item " + std::to_string(k) + ": expected a number " + op.text + " " +
                                show(*b) + ", got " + show(arr[k]));
   if (const toml::node* inc = key.check("increasing"))
     if (inc->value_or(false))
       for (size_t k = 1; k < arr.size(); ++k)
-        if (!(cmp_num(arr[k], arr[k - 1]) > 0))
+        if (!(compare_numbers(arr[k], arr[k - 1]) > 0))
           c.fail(key.path, "item " + std::to_string(k) + ": expected increasing values, got " +
                                show(arr[k]) + " after " + show(arr[k - 1]));
 }
@@ -385,7 +383,7 @@ void validate_raw(const toml::table& raw, const std::string& file, const Origins
     if (const toml::node* mk = key.check("max_key")) {
       const std::string other = mk->value_or(std::string());
       auto b = values.find(other);
-      if (b != values.end() && cmp_num(v, *b->second) > 0)
+      if (b != values.end() && compare_numbers(v, *b->second) > 0)
         c.fail(key.path, "expected a number <= " + other + " (" + show(*b->second) + "), got " +
                              show(v));
     }
@@ -394,7 +392,7 @@ void validate_raw(const toml::table& raw, const std::string& file, const Origins
       auto b = values.find(other);
       if (b != values.end())
         for (size_t k = 0; k < items(v).size(); ++k)
-          if (cmp_num(items(v)[k], *b->second) > 0)
+          if (compare_numbers(items(v)[k], *b->second) > 0)
             c.fail(key.path, "item " + std::to_string(k) + ": expected a number <= " + other +
                                  " (" + show(*b->second) + "), got " + show(items(v)[k]));
     }
