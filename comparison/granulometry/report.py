@@ -65,7 +65,7 @@ class Page:
 
     def figure(self, name, fig, data, caption):
         data.to_csv(self.out / f"{name}.csv", index=False)
-        png = _png(fig) if fig is not None else None
+        png = _png(fig, tight=False) if fig is not None else None   # every figure: tight_layout
         if png:
             (self.out / f"{name}.png").write_bytes(png)
         self.parts.append(img(png, name) + f"<p class='caption'>{caption} "

@@ -30,10 +30,14 @@ MODES = {
     "full": {"seeds": families.SEEDS, "sets": ()},
 }
 TIMEOUT = 1800.0
-# Mean seconds of a quick-study run per engine on this 2-core machine (tasks.csv of
-# `make granulometry STUDY=quick`, 1 worker, f6acf4c): only the order in which the
-# runner starts the runs (longest first), never a result.
-TYPICAL_SECONDS = {"yade": 7.5, "reference": 2.8}
+# Mean seconds of a quick-study run per engine and family on this 2-core machine (tasks.csv
+# of `make granulometry STUDY=quick`, 1 worker, 2026-12-21; the seeds of a family differ
+# up to 5x): only the order in which the runner starts the runs (longest first, so that
+# no long run starts last), never a result.
+TYPICAL_SECONDS = {("yade", "mono"): 6.6, ("yade", "bi"): 3.7, ("yade", "uniform"): 3.6,
+                   ("yade", "powerlaw"): 14.1, ("reference", "mono"): 6.3,
+                   ("reference", "bi"): 1.2, ("reference", "uniform"): 0.5,
+                   ("reference", "powerlaw"): 7.0}
 
 
 def results_dir(mode, root=REPO):
@@ -50,7 +54,7 @@ def tasks(mode, names, root=REPO, fams=None):
                 out.append(runner.Task(n, families.scene_path(f), sets,
                                        results_dir(mode, root) / f / f"seed{s}" / n,
                                        {"family": f, "seed": s, "engine": n, "mode": mode},
-                                       cost=TYPICAL_SECONDS.get(n, 1.0)))
+                                       cost=TYPICAL_SECONDS.get((n, f), 1.0)))
     return out
 
 

@@ -42,7 +42,7 @@ def curves(rd):
     for col in ("floor_ratio", "k0_wall", "k0_rev", "janssen_ratio"):
         c.loc[unloaded, col] = np.nan
     return c[["time", "displacement", "piston_stress", "floor_ratio", "k0_wall", "k0_rev",
-              "janssen_ratio"]]
+              "janssen_ratio"]].copy()    # a frame of its own: the caller adds columns
 
 
 def summary(rd, c=None):

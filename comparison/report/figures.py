@@ -23,9 +23,11 @@ def color(engine, k=0):
     return eng.color if eng else OTHER_COLORS[k % len(OTHER_COLORS)]
 
 
-def _png(fig):
+def _png(fig, tight=True):
+    """PNG bytes. tight=False for a figure laid out by tight_layout already: the cropping
+    pass draws the whole figure once more (a third of the granulometry page's time)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight" if tight else None)
     plt.close(fig)
     return buf.getvalue()
 
