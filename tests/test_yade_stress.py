@@ -130,3 +130,33 @@ def test_restitution_formula_and_critical_step():
     assert min(parts, key=parts.get) == "pair normal"
     # the disc step is larger than YADE's PWaveTimeStep for spheres, r sqrt(rho/E)
     assert dtc > 3 * r * math.sqrt(1000.0 / 1e10)
+
+
+# numpy's AVX-512 float64 sin/cos/arctan2 (Debian's numpy 1.24 dispatches them on such a
+# processor) round differently from the C library: the angles that place fragments must
+# not depend on the processor, or YADE's trajectories (and its stored curves) do.
+_ANGLES = """
+import hashlib, sys
+import numpy as np
+from yade_scripts import stress as st
+rng = np.random.default_rng(3)
+sxx, syy, sxy = rng.normal(size=(3, 20000)) * 1e6
+s1, s2, phi = st.principal(sxx, syy, sxy)
+print(hashlib.sha256(np.concatenate([s1, s2, phi]).tobytes()).hexdigest())
+"""
+
+
+def test_principal_directions_do_not_depend_on_numpy_simd_dispatch():
+    import os
+    import subprocess
+    import sys
+    from conftest import REPO
+    out = {}
+    for name, extra in (("dispatch", {}), ("no AVX-512", {"NPY_DISABLE_CPU_FEATURES":
+                        "AVX512F AVX512CD AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL"})):
+        env = {**os.environ, "PYTHONPATH": str(REPO), **extra}
+        out[name] = subprocess.run([sys.executable, "-c", _ANGLES], env=env, check=True,
+                                   capture_output=True, text=True).stdout
+    assert out["dispatch"] == out["no AVX-512"]
+    # and the same bits as the C library's atan2
+    assert st.principal(1.0, 2.0, 0.3)[2] == 0.5 * math.atan2(0.6, -1.0)

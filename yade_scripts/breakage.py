@@ -118,7 +118,8 @@ class Breakage:
         # (the nearest direction is within pi/M of (dA, dB)), so each of x, y, x + y is at
         # most the largest of M forms linear in the terms: F <= max(0, BOUND @ terms).
         t = 2.0 * math.pi * np.arange(PREBOUND_DIRECTIONS) / PREBOUND_DIRECTIONS
-        proj = (np.outer(np.cos(t), HALF[1]) + np.outer(np.sin(t), HALF[2])) \
+        cos_t, sin_t = (np.array([f(v) for v in t]) for f in (math.cos, math.sin))  # libm: st.atan2
+        proj = (np.outer(cos_t, HALF[1]) + np.outer(sin_t, HALF[2])) \
             / math.cos(math.pi / PREBOUND_DIRECTIONS)
         self.bound = np.concatenate([h * HALF[0] + r * proj for h, r in self.mix])
 

@@ -83,13 +83,25 @@ def stress_from_lw(a, d, offsum, radius, mass, omega, thickness):
     return c * np.asarray(a) + q, c * np.asarray(d) + q, 0.5 * c * np.asarray(offsum)
 
 
+def atan2(y, x):
+    """np.arctan2 through the C library's atan2 (math.atan2), element by element. numpy
+    built with AVX-512 dispatch (Debian's 1.24) computes sin, cos and arctan2 of float64
+    with its own SIMD code on an AVX-512 processor, which rounds differently from the C
+    library numpy uses elsewhere: a last-bit change of a fragment's angle changes the
+    whole trajectory (oedometer80's stored YADE curve failed on a Xeon with AVX-512 and
+    passed with NPY_DISABLE_CPU_FEATURES=AVX512_SKX)."""
+    y, x = np.broadcast_arrays(np.asarray(y, dtype=float), np.asarray(x, dtype=float))
+    return np.array([math.atan2(a, b) for a, b in zip(y.ravel(), x.ravel())],
+                    dtype=float).reshape(y.shape)
+
+
 def principal(sxx, syy, sxy):
     """(s1, s2, phi1): s1 >= s2 and phi1 = atan2(2 sxy, sxx - syy)/2 wrapped to (-pi/2, pi/2],
     the direction of s1 (README's convention)."""
     sxx, syy, sxy = (np.asarray(v, dtype=float) for v in (sxx, syy, sxy))
     mean = 0.5 * (sxx + syy)
     rad = np.hypot(0.5 * (sxx - syy), sxy)
-    phi1 = 0.5 * np.arctan2(2.0 * sxy + 0.0, sxx - syy)   # + 0.0 turns -0.0 into +0.0
+    phi1 = 0.5 * atan2(2.0 * sxy + 0.0, sxx - syy)   # + 0.0 turns -0.0 into +0.0
     phi1 = np.where(phi1 <= -0.5 * math.pi, phi1 + math.pi, phi1)
     return mean + rad, mean - rad, phi1
 
