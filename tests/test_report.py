@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from comparison import verify
+from comparison import engines, verify
 from comparison.report import build, diagnose
 from comparison.runio import read_run
 from comparison.scene import load_scene
@@ -35,6 +35,10 @@ def results(tmp_path):
     make_run(res / "yade", sc, T[:80], 1.03e8 * T[:80], breaks=[(0.0055, 0.005)], engine="yade",
              status="unstable", extra={"unbalanced_force": np.linspace(1, 0.01, 80)},
              snapshot=_snapshot(0.001))
+    for name in engines.REGISTRY:          # a third engine: a plain run, so that the page
+        if name not in ("reference", "yade"):  # does not report it missing
+            make_run(res / name, sc, T, 1.01e8 * T, breaks=[(0.0052, 0.005)], engine=name,
+                     snapshot=_snapshot(0.0005))
     return sc, res
 
 
@@ -64,7 +68,7 @@ def test_report_names_missing_engines(tmp_path, results):
     import shutil
     shutil.rmtree(res / "yade")
     path, runs, problems = build.build(load_scene(sc), res, tmp_path / "rep", ver_dir=tmp_path)
-    assert list(runs) == ["reference"] and problems and problems[0][0] == "yade"
+    assert "yade" not in runs and "reference" in runs and [p[0] for p in problems] == ["yade"]
     text = path.read_text()
     assert "No run:" in text and "not run" in text  # verification missing too
 
