@@ -54,6 +54,7 @@ class Result:
     reused: bool = False
     message: str = ""
     peak_rss_kb: int = 0
+    after: object = None          # run(then=f): f(out) of a run that completed
 
     @property
     def complete(self):
@@ -154,13 +155,20 @@ def cluster(jobs=2, scheduler=None):
             local.close()
 
 
+def _after(then, res):
+    return then(res.task.out) if res.complete else None
+
+
 def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, log=None,
-        client=None):
+        client=None, then=None):
     """Runs the tasks (reusing finished ones); returns one Result per task, in order.
 
     local=True runs them in this process one after the other (no Dask): for a single
     task, and for the bench's timing, where a second worker would disturb the clock.
-    client: an open Dask client (from `cluster()`) to use instead of starting one."""
+    client: an open Dask client (from `cluster()`) to use instead of starting one.
+    then: a function of a run folder, applied to each run this call completes (not to
+    reused ones), into Result.after: on the cluster it is submitted when its run ends,
+    after every run, so it fills the workers the last runs leave idle."""
     from tqdm import tqdm
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
     results, todo = [None] * len(tasks), []
@@ -199,7 +207,10 @@ def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, lo
         if local:
             status_line()
             for k, t, ident in todo:
-                done(k, execute(t, ident, *_how(t), timeout))
+                res = execute(t, ident, *_how(t), timeout)
+                if then is not None:
+                    res.after = _after(then, res)
+                done(k, res)
         elif todo:
             from distributed import as_completed
             own = client is None
@@ -215,12 +226,22 @@ def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, lo
                 futs = {client.submit(execute, t, ident, *_how(t), timeout,
                                       key=f"run-{k}-{t.engine}", pure=False): k
                         for k, t, ident in todo}
+                afters = {}
                 for fut in as_completed(futs):
                     k = futs[fut]
                     try:
-                        done(k, fut.result())
+                        res = fut.result()
                     except Exception as e:          # worker lost, task error
-                        done(k, Result(tasks[k], None, "failed", 0.0, message=repr(e)[:400]))
+                        res = Result(tasks[k], None, "failed", 0.0, message=repr(e)[:400])
+                    if then is not None and res.complete:
+                        afters[k] = client.submit(_after, then, res, key=f"then-{k}",
+                                                  pure=False)
+                    done(k, res)
+                for k, f in afters.items():
+                    try:
+                        results[k].after = f.result()
+                    except Exception as e:          # worker lost: the caller redoes it
+                        log(f"  {tasks[k].out}: then failed: {e!r}"[:400])
             finally:
                 if own:
                     client.close()

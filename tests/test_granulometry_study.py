@@ -17,10 +17,12 @@ def tiny_mode(monkeypatch):
                     reason="dem2d not built")
 def test_sweep_reuses_and_writes_the_page(tmp_path, tiny_mode):
     assert families.packing_path("mono", 1).is_file()
+    pre = {}
     table, _ = study.sweep(tiny_mode, jobs=1, engines=["reference"], root=tmp_path,
-                           fams=["mono"])
+                           fams=["mono"], stats=pre)
     assert list(table["status"]) == ["ok"] and not table["reused"].any()
     run = tmp_path / "results" / "granulometry" / "tiny" / "mono" / "seed1" / "reference"
+    assert list(pre) == [str(run)] and pre[str(run)][1] is None   # its statistics, no error
     assert (run / "run.json").is_file() and (run / "task.json").is_file()
     again, _ = study.sweep(tiny_mode, jobs=1, engines=["reference"], root=tmp_path,
                            fams=["mono"])
@@ -51,3 +53,16 @@ def test_sweep_reuses_and_writes_the_page(tmp_path, tiny_mode):
 
 def _last(snaps):
     return snaps[snaps["snapshot"] == snaps["snapshot"].max()]
+
+
+@pytest.mark.skipif(engines.get("reference").unavailable() is not None,
+                    reason="dem2d not built")
+def test_two_workers_take_each_runs_statistics_as_it_ends(tmp_path, tiny_mode):
+    pre = {}
+    table, _ = study.sweep(tiny_mode, jobs=2, engines=["reference"], root=tmp_path,
+                           fams=["mono", "bi"], stats=pre)
+    assert list(table["status"]) == ["ok", "ok"] and sorted(pre) == sorted(table["run"])
+    with_pre, _ = study.collect(tiny_mode, tmp_path, pre=pre)
+    alone, _ = study.collect(tiny_mode, tmp_path)      # recomputed here: the same frames
+    for k in ("snapshots", "summary", "force_hist"):
+        pd.testing.assert_frame_equal(with_pre[k], alone[k])

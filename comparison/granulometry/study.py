@@ -79,8 +79,9 @@ def task_table(results):
 
 
 def sweep(mode="quick", jobs=2, scheduler=None, engines=None, root=REPO, fams=None,
-          client=None):
-    """Runs the sweep; returns (task table, wall seconds)."""
+          client=None, stats=None):
+    """Runs the sweep; returns (task table, wall seconds). stats: a dict to fill with the
+    statistics of the runs it completed ({run folder: _of_run(run folder)})."""
     avail = available(engines)
     if not avail:
         raise SystemExit("granulometry: no engine available")
@@ -97,11 +98,15 @@ def sweep(mode="quick", jobs=2, scheduler=None, engines=None, root=REPO, fams=No
     t0 = time.perf_counter()
     # --jobs 1 is a LocalCluster of one worker too (not the runner's in-process loop), so
     # that 1 and 2 workers are timed alike; a lone task runs in this process
+    # each run's statistics are taken as soon as it ends (runner.run's then=), on the
+    # workers the last runs leave idle
     results = runner.run(todo, jobs=jobs, scheduler=scheduler, desc="granulometry",
-                         timeout=TIMEOUT, client=client,
+                         timeout=TIMEOUT, client=client, then=_of_run,
                          local=True if len(todo) == 1 else None if jobs > 1 or scheduler else False)
     wall = time.perf_counter() - t0
     table = task_table(results)
+    if stats is not None:
+        stats.update({str(r.task.out): r.after for r in results if r.after is not None})
     out = results_dir(mode, root)
     out.mkdir(parents=True, exist_ok=True)
     prev = out / "tasks.csv"
@@ -123,9 +128,9 @@ def _of_run(run):
         return None, f"statistics failed: {e}"
 
 
-def collect(mode, root=REPO, table=None, client=None):
+def collect(mode, root=REPO, table=None, client=None, pre=None):
     """Every finished run's statistics, tagged family / seed / engine: dict of frames
-    (computed on the client's workers when one is given)."""
+    (computed on the client's workers when one is given; pre: those the sweep took)."""
     out = results_dir(mode, root)
     if table is None:
         p = out / "tasks.csv"
@@ -135,10 +140,14 @@ def collect(mode, root=REPO, table=None, client=None):
     parts = {}
     rows = [(k, Path(t["run"])) for k, t in table.iterrows()
             if (Path(t["run"]) / "run.json").is_file()]
+    pre = pre or {}
+    todo = [r for _, r in rows if str(r) not in pre]
     if client is not None:
-        done = client.gather(client.map(_of_run, [r for _, r in rows], pure=False))
+        got = client.gather(client.map(_of_run, todo, pure=False))
     else:
-        done = [_of_run(r) for _, r in rows]
+        got = [_of_run(r) for r in todo]
+    got = dict(zip(map(str, todo), got))
+    done = [pre.get(str(r)) or got[str(r)] for _, r in rows]
     for (k, _run), (tabs, err) in zip(rows, done):
         t = table.loc[k]
         if err:
@@ -194,19 +203,20 @@ def main(action="run", mode="full", jobs=2, scheduler=None, engines=None, force=
     # One cluster for the sweep and the page's figures.
     with runner.cluster(jobs, scheduler) as client:
         try:
-            table, wall = sweep(mode, jobs, scheduler, engines, root, client=client)
+            pre = {}
+            table, wall = sweep(mode, jobs, scheduler, engines, root, client=client, stats=pre)
         except KeyboardInterrupt:
             done = sum(1 for t in tasks(mode, available(engines), root)
                        if (t.out / runner.TASK_FILE).is_file())
             print(f"granulometry: interrupted; {done} finished runs are kept (the interrupted "
                   "ones left only DIR.partial/); the same command resumes", file=sys.stderr)
             return 130
-        return _report(mode, root, table, wall, client)
+        return _report(mode, root, table, wall, client, pre)
 
 
-def _report(mode, root, table, wall, client):
+def _report(mode, root, table, wall, client, pre=None):
     from . import report
-    stats, table = collect(mode, root, table, client)
+    stats, table = collect(mode, root, table, client, pre)
     path = report.build(stats, table, mode, root / "reports" / "granulometry",
                         sweep_seconds=wall, client=client)
     print(f"report: {path}")
