@@ -130,8 +130,9 @@ void Anderson::step(Imp& c) {
   }
   have_prev_ = true;
   fnorm_prev_ = fnorm;
-  // Pass 2: x+ = G(x) - dG gamma, projected on the cone, and the bodies moved with it.
-  for (std::size_t a = 0; a < nc; ++a) {
+  // Pass 2: x+ = G(x) - dG gamma, projected on the cone, and the bodies moved with it
+  // (per slot: split between the team by the adapter, Imp::each).
+  c.each([&](std::size_t a) {
     const double gn = c.rn(a), gt = c.rt(a);
     double xn = gn, xt = gt;
     for (int p = 0; p < k; ++p) {
@@ -146,7 +147,7 @@ void Anderson::step(Imp& c) {
     }
     x_[2 * a] = c.rn(a);
     x_[2 * a + 1] = c.rt(a);
-  }
+  });
 }
 
 template void Anderson::start(int, const TableImpulses&, const double*);

@@ -20,6 +20,7 @@
 
 #include "contact_table.hpp"
 #include "contact_view.hpp"
+#include "parallel.hpp"
 #include "world.hpp"
 
 namespace dem2d {
@@ -30,6 +31,10 @@ struct TableImpulses {
   std::vector<Contact>& c;
   Body* b;
   std::size_t size() const { return c.size(); }
+  template <class F>
+  void each(F f) {
+    for (std::size_t a = 0; a < size(); ++a) f(a);
+  }
   double rn(std::size_t a) const { return c[a].rn; }
   double rt(std::size_t a) const { return c[a].rt; }
   double friction(std::size_t a) const { return c[a].mu; }
@@ -43,6 +48,10 @@ struct VectorImpulses {
   std::vector<double>& r;    // 2 per contact, [n, t]
   const std::vector<double>& mu;
   std::size_t size() const { return mu.size(); }
+  template <class F>
+  void each(F f) {
+    for (std::size_t a = 0; a < size(); ++a) f(a);
+  }
   double rn(std::size_t a) const { return r[2 * a]; }
   double rt(std::size_t a) const { return r[2 * a + 1]; }
   double friction(std::size_t a) const { return mu[a]; }
@@ -55,7 +64,27 @@ struct VectorImpulses {
 // The coloured solve's view (contact_view.hpp): slots, bodies in 32-byte records.
 struct ViewImpulses {
   ContactView& v;
+  ThreadTeam* team = nullptr;
   std::size_t size() const { return v.slots; }
+  // f(a) for every slot, in slot order per body: colour after colour, the team splitting
+  // each colour (its slots share no body, so every body sees its updates in the order of
+  // one thread: bit-identical), then the overflow slots on this thread.
+  template <class F>
+  void each(F f) {
+    const int T = team ? team->size() : 1;
+    if (T > 1) {
+      team->run([&](int k) {
+        for (std::size_t c = 0; c < v.colours(); ++c) {
+          const std::size_t b = v.colour_begin[c], n = v.colour_begin[c + 1] - b;
+          for (std::size_t a = b + n * k / T; a < b + n * (k + 1) / T; ++a) f(a);
+          team->barrier();
+        }
+      });
+    } else {
+      for (std::size_t a = 0; a < v.overflow_begin; ++a) f(a);
+    }
+    for (std::size_t a = v.overflow_begin; a < v.slots; ++a) f(a);
+  }
   double rn(std::size_t a) const { return v.rn(a); }
   double rt(std::size_t a) const { return v.rt(a); }
   double friction(std::size_t a) const { return v.mu(a); }
