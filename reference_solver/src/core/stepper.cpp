@@ -228,7 +228,7 @@ void Stepper::solve(StepInfo& info) {
   o.isa = p_.scalar ? Isa::Scalar : best_isa();
   if (p_.order == SolveOrder::Coloured) {
     // 0 is one thread: two cost more than they give on the study's few hundred contacts
-    // (a barrier per colour and sweep); 1.34-1.50x on 9e4 (schema, threads).
+    // (a barrier per colour and sweep); 1.2x on 9e4 (schema, threads).
     const int want = p_.threads > 0 ? p_.threads : 1;
     if (want > 1 && (!team_ || team_->size() != want)) team_ = std::make_unique<ThreadTeam>(want);
     o.team = want > 1 ? team_.get() : nullptr;
