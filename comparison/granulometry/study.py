@@ -146,8 +146,8 @@ def collect(mode, root=REPO, table=None, client=None, pre=None):
         got = client.gather(client.map(_of_run, todo, pure=False))
     else:
         got = [_of_run(r) for r in todo]
-    got = dict(zip(map(str, todo), got))
-    done = [pre.get(str(r)) or got[str(r)] for _, r in rows]
+    of = {**dict(zip(map(str, todo), got)), **pre}
+    done = [of[str(r)] for _, r in rows]
     for (k, _run), (tabs, err) in zip(rows, done):
         t = table.loc[k]
         if err:
