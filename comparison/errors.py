@@ -1,4 +1,8 @@
-"""Errors with the file, the key and what was expected, as every engine prints them."""
+"""Errors with the file, the key and what was expected; `location`: the part of a
+message every engine prints alike."""
+import re
+
+from .schema import load as load_schema
 
 
 class SceneError(Exception):
@@ -30,3 +34,22 @@ def show(value):
     if isinstance(value, dict):
         return "a table"
     return type(value).__name__
+
+
+# Where a message points, the part every engine must print alike (the rest is each
+# language's own words): the file, then the key ([table] key, or a top-level key), the
+# grain, the CSV line and the array item it names. "f.toml: [piston] control: expected
+# one of ..." -> "f.toml: [piston] control".
+_PLACE = re.compile(r"\[[\w.]+\]( \w+)?( \d+)?|(line|grain|item) \d+")
+
+
+def location(text):
+    """The file and the places a one-line message names (see _PLACE), without its words."""
+    names = {k.rpartition(".")[2] for k in load_schema().keys}
+    head, *parts = text.removeprefix("warning: ").split(": ")
+    out = [head]
+    for p in parts:
+        if not (_PLACE.fullmatch(p) or p in names):
+            break
+        out.append(p)
+    return ": ".join(out)

@@ -1,6 +1,6 @@
 """The grains of a scene: reading the CSV file and checking the initial geometry."""
-import csv
 import io
+import re
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -8,10 +8,15 @@ from scipy.spatial import cKDTree
 from .errors import SceneError, show
 
 COLUMNS = ("x", "y", "radius")
+# A cell: a decimal number in ASCII digits (float() alone would also take "inf", "1_0"
+# and full-width digits). dem2d's parse_decimal checks the same grammar.
+DECIMAL = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", re.ASCII)
+SPACE = " \t\n\r\f\v"  # ASCII white space, as C's isspace (str.strip() takes all of Unicode's)
 
 
 def read_grains_csv(path):
-    """CSV with header x,y,radius (any order); lines starting with '#' are comments."""
+    """CSV with header x,y,radius (any order), cells split at commas (no quoting);
+    lines starting with '#' are comments."""
     rows, header, lines = [], None, []
     data = open(path, "rb").read()
     try:
@@ -22,10 +27,9 @@ def read_grains_csv(path):
                          f"text (byte 0x{data[e.start]:02x})") from None
     with io.StringIO(text, newline="") as f:
         for lineno, line in enumerate(f, 1):
-            if not line.strip() or line.lstrip().startswith("#"):
+            if not line.strip(SPACE) or line.lstrip(SPACE).startswith("#"):
                 continue
-            cells = next(csv.reader([line]))
-            cells = [c.strip() for c in cells]
+            cells = [c.strip(SPACE) for c in line.split(",")]
             if header is None:
                 header = cells
                 if sorted(header) != sorted(COLUMNS):
@@ -37,13 +41,10 @@ def read_grains_csv(path):
                                  f"got {len(cells)}")
             row = []
             for name, text in zip(header, cells):
-                try:
-                    if not text.isascii():     # float() reads full-width digits; dem2d does not
-                        raise ValueError(text)
-                    value = float(text)
-                except ValueError:
+                if not DECIMAL.fullmatch(text):
                     raise SceneError(path, None, f'line {lineno}: {name}: expected a number, '
-                                     f'got "{text}"') from None
+                                     f'got "{text}"')
+                value = float(text)
                 if not np.isfinite(value):
                     raise SceneError(path, None, f"line {lineno}: {name}: expected a finite "
                                      f"number, got {text}")

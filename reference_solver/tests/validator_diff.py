@@ -2,7 +2,8 @@
 
 Run from the repository root: /usr/bin/python3 reference_solver/tests/validator_diff.py DEM2D
 Each case is a scene text plus --set items; both validators must give the same exit
-status and the same message (stderr line, or the ok/warning lines)."""
+status, the same ok line (grains, hash) and name the same file and place in each error or
+warning (comparison.errors.location); each words the rest in its own language."""
 import os
 import subprocess
 import sys
@@ -10,7 +11,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-from comparison.errors import SceneError  # noqa: E402
+from comparison.errors import SceneError, location  # noqa: E402
 from comparison.scene import load_scene  # noqa: E402
 
 BASE = """name = "t"
@@ -142,10 +143,12 @@ def main():
             p = subprocess.run(argv, capture_output=True, text=True)
             cc = (p.returncode, (p.stdout if p.returncode == 0 else p.stderr).strip())
             n += 1
-            same = py == cc
-            if py[0] == 2 and cc[0] == 2 and "invalid TOML" in py[1] and "invalid TOML" in cc[1]:
-                same = True  # the parsers word syntax errors differently
-            if not same:
+            if py[0] == 2:  # one line: its file and place
+                py, cc = (py[0], location(py[1])), (cc[0], location(cc[1]))
+            else:           # the ok line, then the warnings' places
+                py, cc = [(t[0], t[1].splitlines()[:1] + [location(ln) for ln in t[1].splitlines()[1:]])
+                          for t in (py, cc)]
+            if py != cc:
                 failures += 1
                 print(f"case {k} sets={sets}\n  python: {py}\n  dem2d:  {cc}")
     print(f"{n - failures}/{n} cases agree")

@@ -22,12 +22,19 @@ void CellGrid::build(const std::vector<double>& x, const std::vector<double>& y,
   // At most about 2n cells (and never fewer than the interaction distance allows).
   double area_cell = std::max(cell * cell, (x1 - x0 + cell) * (y1 - y0 + cell) / (2.0 * n + 1));
   double cs = std::max(cell, std::sqrt(area_cell));
-  nx_ = std::max(1L, static_cast<long>((x1 - x0) / cs) + 1);
-  ny_ = std::max(1L, static_cast<long>((y1 - y0) / cs) + 1);
+  // Along an axis more than 4n + 4 cells (a grain flown far away, coordinates near the
+  // double range, NaN) would ask for billions of them: one cell there instead.
+  const double most = 4.0 * static_cast<double>(n) + 4.0;
+  auto along = [&](double extent) { return extent / cs < most ? static_cast<long>(extent / cs) + 1 : 1L; };
+  auto bin = [&](double offset, long cells) {
+    return offset / cs < static_cast<double>(cells - 1) ? static_cast<long>(offset / cs) : cells - 1;
+  };
+  nx_ = along(x1 - x0);
+  ny_ = along(y1 - y0);
   start_.assign(nx_ * ny_ + 1, 0);
   for (std::size_t k = 0; k < n; ++k) {
-    long cx = std::min(nx_ - 1, static_cast<long>((x[k] - x0) / cs));
-    long cy = std::min(ny_ - 1, static_cast<long>((y[k] - y0) / cs));
+    long cx = bin(x[k] - x0, nx_);
+    long cy = bin(y[k] - y0, ny_);
     cell_of_[k] = static_cast<std::int32_t>(cy * nx_ + cx);
     start_[cell_of_[k] + 1]++;
   }

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "errors.hpp"
+#include "grid.hpp"
 #include "pyfmt.hpp"
 #include "scene.hpp"
 
@@ -21,40 +22,15 @@ std::string strip(const std::string& s) {
   return s.substr(b, s.find_last_not_of(ws) - b + 1);
 }
 
-// One line through Python's csv.reader (default dialect: ',' and '"' quoting).
+// Cells split at commas and stripped: the format has no quoting (numbers only).
 std::vector<std::string> csv_cells(const std::string& line) {
   std::vector<std::string> cells;
-  std::string cur;
-  bool quoted = false, at_start = true;
-  for (size_t k = 0; k < line.size(); ++k) {
-    char c = line[k];
-    if (quoted) {
-      if (c == '"') {
-        if (k + 1 < line.size() && line[k + 1] == '"') {
-          cur += '"';
-          ++k;
-        } else {
-          quoted = false;
-        }
-      } else {
-        cur += c;
-      }
-    } else if (c == '"' && at_start) {
-      quoted = true;
-      at_start = false;
-    } else if (c == ',') {
-      cells.push_back(cur);
-      cur.clear();
-      at_start = true;
-    } else if (c == '\n' || c == '\r') {
-      // end of record
-    } else {
-      cur += c;
-      at_start = false;
-    }
+  for (std::size_t k = 0;;) {
+    const std::size_t e = line.find(',', k);
+    cells.push_back(strip(line.substr(k, e == std::string::npos ? std::string::npos : e - k)));
+    if (e == std::string::npos) return cells;
+    k = e + 1;
   }
-  cells.push_back(cur);
-  return cells;
 }
 
 }  // namespace
@@ -87,8 +63,7 @@ GrainsCsv read_grains_csv(const std::string& path) {
       out.comments.push_back(st.substr(1));
       continue;
     }
-    auto cells = csv_cells(line);
-    for (auto& c : cells) c = strip(c);
+    const auto cells = csv_cells(line);
     if (header.empty()) {
       header = cells;
       auto a = header;
@@ -110,7 +85,7 @@ GrainsCsv read_grains_csv(const std::string& path) {
     std::vector<double> row;
     for (size_t k = 0; k < cells.size(); ++k) {
       double v;
-      if (!py_float(cells[k], v))
+      if (!parse_decimal(cells[k], v))
         throw SceneError(path, std::nullopt, "line " + std::to_string(lineno) + ": " + header[k] +
                                                  ": expected a number, got \"" + cells[k] + "\"");
       if (!std::isfinite(v))
@@ -135,58 +110,23 @@ GrainsCsv read_grains_csv(const std::string& path) {
 bool first_overlap(const std::vector<double>& x, const std::vector<double>& y,
                    const std::vector<double>& r, double tol, size_t& bi, size_t& bj,
                    double& bover) {
-  size_t n = r.size();
-  if (n < 2) return false;
-  double rmax = *std::max_element(r.begin(), r.end());
-  double x0 = *std::min_element(x.begin(), x.end()), y0 = *std::min_element(y.begin(), y.end());
-  double x1 = *std::max_element(x.begin(), x.end()), y1 = *std::max_element(y.begin(), y.end());
-  // Cells of at least 2 rmax and at most about 2n + 1 of them, however far apart the
-  // grains are (a fixed cap per axis let two distant grains ask for 4e9 cells).
-  double cs = std::max(2.0 * rmax, std::sqrt((x1 - x0 + 2.0 * rmax) * (y1 - y0 + 2.0 * rmax) /
-                                             (2.0 * static_cast<double>(n) + 1.0)));
-  auto cells_along = [&](double extent) {
-    const double v = extent / cs;
-    return v < 4.0 * static_cast<double>(n) + 4.0 ? static_cast<long>(v) + 1 : -1L;
-  };
-  long nx = cells_along(x1 - x0), ny = cells_along(y1 - y0);
-  if (nx < 0 || ny < 0 || !std::isfinite(cs)) {  // extents beyond double range: one cell
-    nx = ny = 1;
-    cs = HUGE_VAL;
-  }
-  std::vector<long> cell(n), start(nx * ny + 1, 0), order(n);
-  for (size_t k = 0; k < n; ++k) {
-    long cx = std::min(nx - 1, static_cast<long>((x[k] - x0) / cs));
-    long cy = std::min(ny - 1, static_cast<long>((y[k] - y0) / cs));
-    cell[k] = cy * nx + cx;
-    start[cell[k] + 1]++;
-  }
-  for (long c = 0; c < nx * ny; ++c) start[c + 1] += start[c];
-  std::vector<long> fill(start.begin(), start.end() - 1);
-  for (size_t k = 0; k < n; ++k) order[fill[cell[k]]++] = static_cast<long>(k);
-  bool found = false;
-  for (size_t i = 0; i < n; ++i) {
-    long cx = cell[i] % nx, cy = cell[i] / nx;
-    for (long dy = -1; dy <= 1; ++dy)
-      for (long dx = -1; dx <= 1; ++dx) {
-        long ax = cx + dx, ay = cy + dy;
-        if (ax < 0 || ay < 0 || ax >= nx || ay >= ny) continue;
-        long c = ay * nx + ax;
-        for (long q = start[c]; q < start[c + 1]; ++q) {
-          size_t j = static_cast<size_t>(order[q]);
-          if (j <= i) continue;
-          double s = r[i] + r[j];
-          double over = s - std::hypot(x[i] - x[j], y[i] - y[j]);
-          if (over > tol * s && (!found || i < bi || (i == bi && j < bj))) {
-            found = true;
-            bi = i;
-            bj = j;
-            bover = over;
-          }
-        }
+  if (r.size() < 2) return false;
+  CellGrid grid;  // cells of at least 2 rmax: every overlapping pair is in the 3x3 cells
+  grid.build(x, y, 2.0 * *std::max_element(r.begin(), r.end()));
+  for (size_t i = 0; i < r.size(); ++i) {
+    bool found = false;
+    grid.for_neighbours(i, [&](size_t j) {
+      const double s = r[i] + r[j], over = s - std::hypot(x[i] - x[j], y[i] - y[j]);
+      if (over > tol * s && (!found || j < bj)) {
+        found = true;
+        bi = i;
+        bj = j;
+        bover = over;
       }
-    if (found) return true;  // pairs are scanned by increasing i
+    });
+    if (found) return true;  // pairs by increasing i
   }
-  return found;
+  return false;
 }
 
 void check_geometry(const GrainsCsv& g, const Scene& sc, double overlap_tolerance,

@@ -1,6 +1,7 @@
 // The grains of a scene: the CSV file and the initial geometry checks of
 // comparison/grain_checks.py (positive radii, inside the box, below the piston,
-// no overlap beyond round-off), with the same messages.
+// no overlap beyond round-off). The same file and place as the Python side's messages,
+// in this file's words (tests/invalid_scenes/README.md).
 #pragma once
 #include <string>
 #include <vector>

@@ -2,7 +2,7 @@
 // run.json, renamed to DIR/ when the run ends (out_dir.hpp: which folders may be
 // replaced, the lock). Every write is checked: a failed write or close throws IoError,
 // and the run then ends as DIR.partial with run.json status "failed". Floats are
-// written as Python's repr() writes them, so runs compare byte for byte.
+// written in Python's repr() spelling (pyfmt.hpp), as the YADE side writes them.
 #pragma once
 #include <cstdio>
 #include <optional>

@@ -162,8 +162,8 @@ void check_bounds(const Ctx& c, const Key& key, const toml::node& v) {
 void walk_unknown(const Ctx& c, const toml::table& node, const std::string& table) {
   auto known_keys = c.schema.keys_in(table);
   auto known_tables = c.schema.subtables_of(table);
-  for (auto& [name, vp] : in_document_order(node)) {
-    const toml::node& value = *vp;
+  for (auto& [k, value] : node) {  // toml++'s key order: the first bad key it meets
+    const std::string name(k.str());
     std::string path = table.empty() ? name : table + "." + name;
     const Table* sub = nullptr;
     for (auto& [rel, t] : known_tables)
@@ -220,7 +220,7 @@ const toml::node* resolve(const Schema& s, const toml::table& raw, const std::st
 }
 
 // The scene's name is one safe file-name component; the history has a bounded size
-// (comparison/scene.py _check_limits, same messages).
+// (comparison/scene.py _check_limits).
 using Values = std::map<std::string, const toml::node*>;
 
 void check_limits(const Values& values, const Schema& s, const Ctx& c) {
@@ -476,13 +476,6 @@ Scene load_scene(const std::string& path_arg, const std::vector<std::string>& se
     std::ostringstream ss;
     ss << f.rdbuf();
     data = ss.str();
-  }
-  size_t bad = utf8_error(data);
-  if (bad != std::string::npos) {
-    char b[8];
-    std::snprintf(b, sizeof b, "0x%02x", static_cast<unsigned char>(data[bad]));
-    throw SceneError(file, std::nullopt, std::string("invalid TOML: 'utf-8' codec can't decode byte ") +
-                     b + " in position " + std::to_string(bad));
   }
   auto doc = std::make_shared<toml::table>();
   try {

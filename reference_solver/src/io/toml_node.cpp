@@ -1,7 +1,5 @@
 #include "toml_node.hpp"
 
-#include <algorithm>
-
 #include "pyfmt.hpp"
 
 namespace dem2d {
@@ -47,20 +45,6 @@ bool same_value(const toml::node& a, const toml::node& b) {
     return true;
   }
   return false;  // tables, dates, times: never a bound or a condition
-}
-
-std::vector<std::pair<std::string, const toml::node*>> in_document_order(const toml::table& t) {
-  std::vector<std::pair<const toml::key*, const toml::node*>> items;
-  for (auto& [k, v] : t) items.emplace_back(&k, &v);
-  auto pos = [](const toml::key* k) {
-    auto b = k->source().begin;
-    return b.line == 0 ? std::pair<unsigned, unsigned>(~0u, 0) : std::pair(b.line, b.column);
-  };
-  std::stable_sort(items.begin(), items.end(),
-                   [&](auto& a, auto& b) { return pos(a.first) < pos(b.first); });
-  std::vector<std::pair<std::string, const toml::node*>> out;
-  for (auto& [k, v] : items) out.emplace_back(std::string(k->str()), v);
-  return out;
 }
 
 toml::node& put(toml::table& t, const std::string& key, const toml::node& v) {

@@ -1,6 +1,6 @@
 // What the validator needs on toml++ nodes (Debian libtomlplusplus-dev) beyond toml++
 // itself: a value as messages print it, numeric equality and order across integers and
-// floats (1 == 1.0, as the schema's bounds mean it), and a table's keys in document order.
+// floats (1 == 1.0, as the schema's bounds mean it).
 #pragma once
 #include <string>
 #include <utility>
@@ -18,9 +18,6 @@ double as_double(const toml::node& v);
 bool same_value(const toml::node& a, const toml::node& b);
 // -1, 0, 1 as a < b, a == b, a > b, for two numbers.
 int compare_numbers(const toml::node& a, const toml::node& b);
-// A table's entries in the order the document gives them (toml++ sorts keys); entries
-// without a source position (--set items) come last, in key order.
-std::vector<std::pair<std::string, const toml::node*>> in_document_order(const toml::table& t);
 // Inserts a copy of `v` under `key` (replacing what was there) and returns it.
 toml::node& put(toml::table& t, const std::string& key, const toml::node& v);
 
