@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstring>
 
+#include "anderson.hpp"
 #include "helpers.hpp"
+#include "pyfmt.hpp"
 
 using namespace dem2d;
 using namespace dem2d_test;
@@ -95,4 +97,35 @@ TEST(Coloured, ReachesTheSequentialFixedPoint) {
   EXPECT_LE(dv, 1e-4 * vmax);
   EXPECT_LE(dx, 1e-9);
   EXPECT_NEAR(ra.piston_force, rb.piston_force, 1e-4 * std::fabs(ra.piston_force));
+}
+
+// Anderson's sums over blocks of Anderson::kBlock slots: a lattice of 55 x 55 discs
+// (about 8 700 contacts, three blocks) gives the same bits on one and two threads.
+TEST(Coloured, OneOrTwoThreadsGiveTheSameBitsOverSeveralBlocks) {
+  const double r = 0.005, h = r * std::sqrt(3.0);
+  std::string csv = "x,y,radius\n";
+  for (int row = 0; row < 55; ++row)
+    for (int k = 0; k < 55; ++k)
+      csv += py_repr((2 * k + 1 + row % 2) * r) + "," + py_repr(r + row * h) + ",0.005\n";
+  const std::string d = temp_dir();
+  write_file(d, "lattice.grains.csv", csv);
+  const std::string scene = write_file(d, "lattice.toml",
+      "name = \"lattice\"\nthickness = 0.01\ngravity = [0.0, -9.81]\nduration = 1.0\n"
+      "output_interval = 1.0\nsnapshot_times = []\n[material]\ndensity = 1000.0\n"
+      "friction = 0.2\ncompressive_strength = 5.0e6\n[box]\nwidth = 0.555\n[piston]\n"
+      "y0 = " + py_repr(r + 54 * h + r) + "\ncontrol = \"pressure\"\nmass = 0.01\n"
+      "pressure0 = 1.0e5\n[grains]\nfile = \"lattice.grains.csv\"\n[fragmentation]\nenabled = false\n");
+  auto run = [&](const char* threads) {
+    // 60 sweeps a step, no Newton or Lemke stage after them (their cost, not their bits)
+    Scene sc = load_scene(scene, {"engine.reference.solve_order=coloured", threads,
+                                  "engine.reference.max_iterations=60", "engine.reference.jam_window=0",
+                                  "engine.reference.newton_iterations=0",
+                                  "engine.reference.pivot_contacts=0"});
+    Simulation sim(world_from_scene(sc), parameters_from_scene(sc));
+    StepRecord rec;
+    for (int k = 0; k < 2; ++k) sim.advance(rec);
+    EXPECT_GT(sim.stepper().contacts().c.size(), 2 * Anderson::kBlock);
+    return state(sim);
+  };
+  EXPECT_TRUE(same_bits(run("engine.reference.threads=1"), run("engine.reference.threads=2")));
 }

@@ -56,6 +56,18 @@ bool small_solve(int k, double* A, double* r, double* g) {
 }
 }  // namespace
 
+void Anderson::Sums::add(const Sums& o, int n) {
+  fn2 += o.fn2;
+  self += o.self;
+  gself += o.gself;
+  rhs_new += o.rhs_new;
+  for (int q = 0; q < n; ++q) {
+    dots[q] += o.dots[q];
+    gdots[q] += o.gdots[q];
+    rhs[q] += o.rhs[q];
+  }
+}
+
 template <class Imp>
 void Anderson::step(Imp& c) {
   const std::size_t nc = c.size(), n2 = 2 * nc;
@@ -64,38 +76,45 @@ void Anderson::step(Imp& c) {
   int others[kMaxMemory], no = 0;
   for (int p = 0; p < count_; ++p)
     if (p != h) others[no++] = p;
-  double dots[kMaxMemory] = {}, gdots[kMaxMemory] = {}, rhs[kMaxMemory] = {}, self = 0,
-         gself = 0, rhs_new = 0, fn2 = 0;
   double* Fh = dF_.data() + h * n2;
   double* Gh = dG_.data() + h * n2;
-  // Pass 1: f = sqrt(W_nn) (G(x) - x), the new differences and their dot products.
-  for (std::size_t a = 0; a < nc; ++a) {
-    const double gn = c.rn(a), gt = c.rt(a), s = sw_[a];
-    const double fn = s * (gn - x_[2 * a]), ft = s * (gt - x_[2 * a + 1]);
-    fn2 += fn * fn + ft * ft;
-    if (have_prev_) {
-      const double Fn = fn - fprev_[2 * a], Ft = ft - fprev_[2 * a + 1];
-      const double Gn = gn - gprev_[2 * a], Gt = gt - gprev_[2 * a + 1], w = s * s;
-      Fh[2 * a] = Fn;
-      Fh[2 * a + 1] = Ft;
-      Gh[2 * a] = Gn;
-      Gh[2 * a + 1] = Gt;
-      self += Fn * Fn + Ft * Ft;
-      gself += w * (Gn * Gn + Gt * Gt);
-      rhs_new += Fn * fn + Ft * ft;
-      for (int q = 0; q < no; ++q) {
-        const double* P = dF_.data() + others[q] * n2 + 2 * a;
-        const double* Q = dG_.data() + others[q] * n2 + 2 * a;
-        dots[q] += P[0] * Fn + P[1] * Ft;
-        gdots[q] += w * (Q[0] * Gn + Q[1] * Gt);
-        rhs[q] += P[0] * fn + P[1] * ft;
+  // Pass 1: f = sqrt(W_nn) (G(x) - x), the new differences and their dot products, block
+  // by block (split between the team), the blocks' sums then added in block order.
+  blocks_.assign(std::max<std::size_t>(1, (nc + kBlock - 1) / kBlock), Sums{});
+  for_blocks(c.team, blocks_.size(), [&](std::size_t blk) {
+    Sums& S = blocks_[blk];
+    for (std::size_t a = blk * kBlock, e = std::min(nc, a + kBlock); a < e; ++a) {
+      const double gn = c.rn(a), gt = c.rt(a), s = sw_[a];
+      const double fn = s * (gn - x_[2 * a]), ft = s * (gt - x_[2 * a + 1]);
+      S.fn2 += fn * fn + ft * ft;
+      if (have_prev_) {
+        const double Fn = fn - fprev_[2 * a], Ft = ft - fprev_[2 * a + 1];
+        const double Gn = gn - gprev_[2 * a], Gt = gt - gprev_[2 * a + 1], w = s * s;
+        Fh[2 * a] = Fn;
+        Fh[2 * a + 1] = Ft;
+        Gh[2 * a] = Gn;
+        Gh[2 * a + 1] = Gt;
+        S.self += Fn * Fn + Ft * Ft;
+        S.gself += w * (Gn * Gn + Gt * Gt);
+        S.rhs_new += Fn * fn + Ft * ft;
+        for (int q = 0; q < no; ++q) {
+          const double* P = dF_.data() + others[q] * n2 + 2 * a;
+          const double* Q = dG_.data() + others[q] * n2 + 2 * a;
+          S.dots[q] += P[0] * Fn + P[1] * Ft;
+          S.gdots[q] += w * (Q[0] * Gn + Q[1] * Gt);
+          S.rhs[q] += P[0] * fn + P[1] * ft;
+        }
       }
+      fprev_[2 * a] = fn;
+      fprev_[2 * a + 1] = ft;
+      gprev_[2 * a] = gn;
+      gprev_[2 * a + 1] = gt;
     }
-    fprev_[2 * a] = fn;
-    fprev_[2 * a + 1] = ft;
-    gprev_[2 * a] = gn;
-    gprev_[2 * a + 1] = gt;
-  }
+  });
+  Sums t = blocks_[0];
+  for (std::size_t blk = 1; blk < blocks_.size(); ++blk) t.add(blocks_[blk], no);
+  const double fn2 = t.fn2, self = t.self, gself = t.gself, rhs_new = t.rhs_new;
+  const double *dots = t.dots, *gdots = t.gdots, *rhs = t.rhs;
   const double fnorm = std::sqrt(fn2);
   int k = 0;
   int cols[kMaxMemory];

@@ -30,6 +30,7 @@ namespace dem2d {
 struct TableImpulses {
   std::vector<Contact>& c;
   Body* b;
+  ThreadTeam* team = nullptr;  // none: the sequential order's sweep is one thread
   std::size_t size() const { return c.size(); }
   template <class F>
   void each(F f) {
@@ -47,6 +48,7 @@ struct TableImpulses {
 struct VectorImpulses {
   std::vector<double>& r;    // 2 per contact, [n, t]
   const std::vector<double>& mu;
+  ThreadTeam* team = nullptr;
   std::size_t size() const { return mu.size(); }
   template <class F>
   void each(F f) {
@@ -115,6 +117,10 @@ class Anderson {
   // Steps every kPeriod sweeps (on the two-sweep map): half the cost for about the same
   // sweeps (pressure twin: 8.8 s against 12.1 s every sweep; plain Gauss-Seidel 31 s).
   static constexpr int kPeriod = 2;
+  // Pass 1's sums are taken over blocks of kBlock slots and added in block order, so
+  // they do not depend on the number of threads; up to kBlock slots (every scene of the
+  // study) they are the one running sum of a single loop.
+  static constexpr std::size_t kBlock = 4096;
   // m: memory (0 off). wn: W_nn per contact (the weights). x: the starting impulses.
   template <class Imp>
   void start(int m, const Imp& x, const double* wn);
@@ -132,6 +138,12 @@ class Anderson {
   std::vector<double> x_;            // 2 per contact: the iterate the sweep started from
   std::vector<double> fprev_, gprev_;
   std::vector<double> dF_, dG_;      // m columns of 2 per contact
+  struct Sums {  // pass 1's dot products over one block
+    double fn2 = 0, self = 0, gself = 0, rhs_new = 0;
+    double dots[kMaxMemory] = {}, gdots[kMaxMemory] = {}, rhs[kMaxMemory] = {};
+    void add(const Sums& o, int n);
+  };
+  std::vector<Sums> blocks_;
   double gram_[kMaxMemory * kMaxMemory] = {};   // <dF_p, dF_q>
   double gramg_[kMaxMemory * kMaxMemory] = {};  // <dG_p, dG_q>, weighted by W_nn
 };

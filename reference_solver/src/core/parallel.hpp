@@ -36,4 +36,17 @@ class ThreadTeam {
   std::condition_variable cv_;
 };
 
+// f(b) for b = 0..n-1 in contiguous ranges, one per member (on this thread without a team).
+template <class F>
+void for_blocks(ThreadTeam* team, std::size_t n, F f) {
+  const int T = team ? team->size() : 1;
+  if (T == 1) {
+    for (std::size_t b = 0; b < n; ++b) f(b);
+    return;
+  }
+  team->run([&](int k) {
+    for (std::size_t b = n * k / T; b < n * (k + 1) / T; ++b) f(b);
+  });
+}
+
 }  // namespace dem2d
