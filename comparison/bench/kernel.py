@@ -4,9 +4,12 @@ count, from 10^3 to 10^6 contacts, and bytes per grain.
 Scenes: triangular lattices of equal discs (radius 5 mm) resting on the floor between the
 walls under a 0.1 MPa pressure piston (`lattice` below): every contact is closed from
 the first step, so a sweep does the same work at every size, and 10^6 contacts cost no
-settling. `dem2d bench-step --sweeps 50` times the solve (fixed sweeps, the scene's
+settling. `dem2d bench-step --sweeps 200` times the solve (fixed sweeps, the scene's
 defaults otherwise: 3 local bipotential iterations, Anderson memory 3) after a warm-up;
-figure = solve seconds / (contacts x sweeps). Variants: the paper's sequential order on 1
+figure = solve seconds / (contacts x sweeps). 200 sweeps: about what a converged step of
+the study takes (231 on average on the pressure twin at the default tolerance), so the
+step's own work (colouring, the view's build and write-back, serial) weighs what it weighs
+in a run; at 50 it was a third of two threads' time on 10^5 contacts. Variants: the paper's sequential order on 1
 thread, the coloured order on 1 and 2 threads. Memory: the process's peak RSS (VmHWM) per
 grain. Every figure is the median of `plan.kernel_repeats` runs, taken in rounds (all
 variants once, then again) so that a load change hits every variant alike. The lattices of
@@ -19,7 +22,7 @@ import statistics
 from .scaling import _bench_step
 
 RADIUS = 0.005
-SWEEPS = 50
+SWEEPS = 200
 VARIANTS = {                     # name: overrides
     "sequential, 1 thread": ["engine.reference.solve_order=sequential",
                              "engine.reference.threads=1"],

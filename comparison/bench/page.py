@@ -237,7 +237,7 @@ def write(path, results, summ, machine, figs):
     if kn:
         h.append("<h2>The kernel</h2>")
         h.append("<p>Triangular lattices of equal discs at rest under a 0.1 MPa piston "
-                 "(every contact closed), <code>dem2d bench-step --sweeps 50</code> with the "
+                 f"(every contact closed), <code>dem2d bench-step --sweeps {kn.get('sweeps', 50)}</code> with the "
                  "default solver settings; ns per contact per sweep = solve time / (contacts "
                  "× sweeps), median of the repetitions (taken in rounds); memory = the "
                  "process's peak RSS per grain.</p>")
