@@ -6,6 +6,7 @@ results/<scene>/ensemble_{runs,summary}.csv. The verification scenes run in the 
 (results/verification/<scene>/<engine>/). The sweep goes through the one job runner
 (runner.py: Dask, reuse of finished runs); the report is reports/<scene>/index.html.
 """
+import math
 import sys
 
 from . import diff, engines as eng_mod, ensemble, runner, verify
@@ -96,10 +97,11 @@ def main(scene_path, sets=(), engines=None, jobs=2, timeout=3600.0, with_verific
         n_ok = sum(r.passed for r in rows)
         print(f"verification: {n_ok} of {len(rows)} checks pass")
         for r in rows:
-            if not r.passed:
-                print(f"  FAIL {r.engine} {r.scene} {r.check}: expected {r.expected:.6g}, "
-                      f"got {r.value:.6g} (rel {r.rel_error:.2e} > {r.tolerance:.1e}) {r.note}",
-                      file=sys.stderr)
+            if not r.passed:  # a missing or unreadable run has no numbers, only its note
+                numbers = "" if math.isnan(r.value) else (
+                    f"expected {r.expected:.6g}, got {r.value:.6g} "
+                    f"(rel {r.rel_error:.2e} > {r.tolerance:.1e}) ")
+                print(f"  FAIL {r.engine} {r.scene} {r.check}: {numbers}{r.note}", file=sys.stderr)
         if n_ok != len(rows):
             code = 1
     path, runs, problems = build.build(scene, res_dir, root / "reports" / scene.name,

@@ -341,7 +341,7 @@ def kernel(res, out):
     _frame(axes[0], "contacts [-]", "ns per contact per sweep (median, min-max bars)",
            f"Gauss-Seidel sweep cost, {res.get('sweeps', 50)} fixed sweeps, default solver")
     g = d.dropna(subset=["bytes_per_grain"]).groupby("grains")["bytes_per_grain"].max()
-    axes[1].plot(g.index, g.values, "o-", color=REF)
+    axes[1].plot(g.index, g.values, "o-", color=REF, label="reference (largest of its variants)")
     axes[1].set_xscale("log")
     axes[1].set_ylim(0, None)
     _frame(axes[1], "grains [-]", "peak resident memory / grains [bytes]",
