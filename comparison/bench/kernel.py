@@ -9,10 +9,12 @@ defaults otherwise: 3 local bipotential iterations, Anderson memory 3) after a w
 figure = solve seconds / (contacts x sweeps). 200 sweeps: about what a converged step of
 the study takes (231 on average on the pressure twin at the default tolerance), so the
 step's own work (colouring, the view's build and write-back, serial) weighs what it weighs
-in a run; at 50 it was a third of two threads' time on 10^5 contacts. Variants: the paper's sequential order on 1
-thread, the coloured order on 1 and 2 threads. Memory: the process's peak RSS (VmHWM) per
+in a run; at 50 it was a third of two threads' time on 10^5 contacts. Variants: the
+paper's sequential order on 1 thread, the coloured order on 1 and 2 threads. Memory: the process's peak RSS (VmHWM) per
 grain. Every figure is the median of `plan.kernel_repeats` runs, taken in rounds (all
-variants once, then again) so that a load change hits every variant alike. The lattices of
+variants once, then again) so that a load change hits every variant alike; the 2-thread
+speed-up is the median over rounds of each round's 1-thread / 2-thread figures (two runs
+seconds apart: the host's drift between rounds does not enter). The lattices of
 `plan.memory_sizes` (10^6 grains in full mode) run once, sequential order only, one step:
 the memory per grain where three variants times three repeats would cost minutes.
 """
@@ -97,7 +99,7 @@ def _logged(ctx, row):
 
 def run(ctx):
     where = ctx.out / "packings" / "kernel"
-    rows = []
+    rows, speedup = [], {}
     for n in ctx.plan.kernel_sizes:
         scene, grains = lattice(n, where)
         steps, warm = STEPS[n]
@@ -107,6 +109,11 @@ def run(ctx):
                 got[v].append(_one(scene, steps, warm, sets, ctx.plan.timeout))
         rows += [_logged(ctx, _row(grains, v, ds)) for v, ds in got.items()]
         ctx.csv(rows, "kernel")
+        pairs = [a["gs_ns_per_contact_iteration"] / b["gs_ns_per_contact_iteration"]
+                 for a, b in zip(got["coloured, 1 thread"], got["coloured, 2 threads"])
+                 if "error" not in a and "error" not in b]
+        if pairs:
+            speedup[str(grains)] = statistics.median(pairs)
     seq = "sequential, 1 thread"
     for n in ctx.plan.memory_sizes:
         scene, grains = lattice(n, where)
@@ -114,11 +121,5 @@ def run(ctx):
         rows.append(_logged(ctx, _row(grains, seq, [_one(scene, steps, warm, VARIANTS[seq],
                                                          ctx.plan.timeout)])))
         ctx.csv(rows, "kernel")
-    speedup = {}
-    for n in {r["grains"] for r in rows}:
-        by = {r["variant"]: r.get("ns_per_contact_sweep") for r in rows if r["grains"] == n}
-        a, b = by.get("coloured, 1 thread"), by.get("coloured, 2 threads")
-        if a and b:
-            speedup[str(n)] = a / b
     return {"rows": rows, "thread_speedup": speedup, "sweeps": SWEEPS,
             "csv": str(ctx.csv(rows, "kernel"))}

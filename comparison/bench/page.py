@@ -249,7 +249,7 @@ def write(path, results, summ, machine, figs):
         h.append(_table(["grains", "contacts", "variant", "ns/contact/sweep", "min", "max",
                          "bytes/grain", "error"], rows, left=(2,)))
         if kn.get("thread_speedup"):
-            h.append("<p>2 threads over 1 (coloured): " + ", ".join(
+            h.append("<p>2 threads over 1 (coloured; median over the rounds of each round's ratio): " + ", ".join(
                 f"{k} grains {v:.2f}×" for k, v in sorted(kn["thread_speedup"].items(),
                                                           key=lambda kv: int(kv[0]))) + ".</p>")
         for f in _figs(figs, "kernel"):
