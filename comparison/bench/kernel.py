@@ -2,21 +2,22 @@
 count, from 10^3 to 10^6 contacts, and bytes per grain.
 
 Scenes: triangular lattices of equal discs (radius 5 mm) resting on the floor between the
-walls under a 0.1 MPa pressure piston (`lattice` below): every contact is closed from
-the first step, so a sweep does the same work at every size, and 10^6 contacts cost no
+walls under a 0.1 MPa pressure piston (`lattice` below): every contact is closed from the
+first step, so a sweep does the same work at every size, and 10^6 contacts cost no
 settling. `dem2d bench-step --sweeps 200` times the solve (fixed sweeps, the scene's
 defaults otherwise: 3 local bipotential iterations, Anderson memory 3) after a warm-up;
 figure = solve seconds / (contacts x sweeps). 200 sweeps: about what a converged step of
 the study takes (231 on average on the pressure twin at the default tolerance), so the
 step's own work (colouring, the view's build and write-back, serial) weighs what it weighs
 in a run; at 50 it was a third of two threads' time on 10^5 contacts. Variants: the
-paper's sequential order on 1 thread, the coloured order on 1 and 2 threads. Memory: the process's peak RSS (VmHWM) per
-grain. Every figure is the median of `plan.kernel_repeats` runs, taken in rounds (all
-variants once, then again) so that a load change hits every variant alike; the 2-thread
-speed-up is the median over rounds of each round's 1-thread / 2-thread figures (two runs
-seconds apart: the host's drift between rounds does not enter). The lattices of
-`plan.memory_sizes` (10^6 grains in full mode) run once, sequential order only, one step:
-the memory per grain where three variants times three repeats would cost minutes.
+paper's sequential order on 1 thread, the coloured order on 1 and 2 threads. Memory: the
+process's peak RSS (VmHWM) per grain. Every figure is the median of `plan.kernel_repeats`
+runs, taken in rounds (all variants once, then again) so that a load change hits every
+variant alike; the 2-thread speed-up is the median over rounds of each round's 1-thread /
+2-thread figures (two runs seconds apart: the host's drift between rounds does not enter).
+The lattices of `plan.memory_sizes` (10^6 grains in full mode) run once, sequential order
+only, one step: the memory per grain where three variants times three repeats would cost
+minutes.
 """
 import math
 import statistics
