@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "bipotential.hpp"
 
@@ -150,8 +151,9 @@ void Anderson::step(Imp& c) {
   have_prev_ = true;
   fnorm_prev_ = fnorm;
   // Pass 2: x+ = G(x) - dG gamma, projected on the cone, and the bodies moved with it
-  // (per slot: split between the team by the adapter, Imp::each).
-  c.each([&](std::size_t a) {
+  // (per slot: split between the team by the adapter, Imp::each; the coloured view's
+  // lane blocks 4 slots at a time with AVX2, the same bits).
+  auto one = [&](std::size_t a) {
     const double gn = c.rn(a), gt = c.rt(a);
     double xn = gn, xt = gt;
     for (int p = 0; p < k; ++p) {
@@ -166,7 +168,18 @@ void Anderson::step(Imp& c) {
     }
     x_[2 * a] = c.rn(a);
     x_[2 * a + 1] = c.rt(a);
-  });
+  };
+  if constexpr (std::is_same_v<Imp, ViewImpulses>) {
+    if (k && c.isa == Isa::Avx2) {
+      const double* G[kMaxMemory];
+      for (int p = 0; p < k; ++p) G[p] = dG_.data() + cols[p] * n2;
+      c.each_block([&](std::size_t b0, std::size_t b1) {
+        anderson_lanes_avx2(c.v, b0, b1, k, G, gam, x_.data());
+      }, one);
+      return;
+    }
+  }
+  c.each(one);
 }
 
 template void Anderson::start(int, const TableImpulses&, const double*);

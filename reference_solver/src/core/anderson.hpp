@@ -18,6 +18,7 @@
 #pragma once
 #include <vector>
 
+#include "contact_kernel.hpp"
 #include "contact_table.hpp"
 #include "contact_view.hpp"
 #include "parallel.hpp"
@@ -67,6 +68,7 @@ struct VectorImpulses {
 struct ViewImpulses {
   ContactView& v;
   ThreadTeam* team = nullptr;
+  Isa isa = Isa::Scalar;  // the lanes of the second pass (anderson_lanes_avx2)
   std::size_t size() const { return v.slots; }
   // f(a) for every slot, in slot order per body: colour after colour, the team splitting
   // each colour (its slots share no body, so every body sees its updates in the order of
@@ -86,6 +88,24 @@ struct ViewImpulses {
       for (std::size_t a = 0; a < v.overflow_begin; ++a) f(a);
     }
     for (std::size_t a = v.overflow_begin; a < v.slots; ++a) f(a);
+  }
+  // As each, the colours' slots by lane blocks: fb(b0, b1) on blocks [b0, b1) of a colour
+  // (all of them, in order, on one thread), then fs(a) on the overflow slots.
+  template <class FB, class FS>
+  void each_block(FB fb, FS fs) {
+    const int T = team ? team->size() : 1;
+    if (T > 1) {
+      team->run([&](int k) {
+        for (std::size_t c = 0; c < v.colours(); ++c) {
+          const std::size_t b = v.colour_begin[c] / kLanes, n = v.colour_begin[c + 1] / kLanes - b;
+          fb(b + n * k / T, b + n * (k + 1) / T);
+          team->barrier();
+        }
+      });
+    } else {
+      fb(0, v.overflow_begin / kLanes);
+    }
+    for (std::size_t a = v.overflow_begin; a < v.slots; ++a) fs(a);
   }
   double rn(std::size_t a) const { return v.rn(a); }
   double rt(std::size_t a) const { return v.rt(a); }
@@ -109,6 +129,12 @@ struct ViewImpulses {
     v.rt(a) = pt;
   }
 };
+
+// Anderson's second pass on the view's lane blocks [b0, b1) (anderson_avx2.cpp): with k
+// columns dG[p] (2 per slot) and weights gamma, the scalar pass's operations, 4 slots at a
+// time; x (2 per slot) receives the new iterate.
+void anderson_lanes_avx2(ContactView& v, std::size_t b0, std::size_t b1, int k,
+                         const double* const* dG, const double* gamma, double* x);
 
 class Anderson {
  public:

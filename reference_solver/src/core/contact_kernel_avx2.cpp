@@ -1,37 +1,14 @@
 // The lanes of contact_kernel.cpp, 4 contacts at a time in AVX2 registers of doubles.
 // Same operations in the same order as `lane()` (no FMA: the build keeps the portable
 // baseline and this function enables AVX2 only), so the results are bit-identical.
-// Bodies are gathered as 4 rows (vx, vy, w, pad) and transposed, as Box2D v3's
-// contact_solver.c does with its body states.
+// Bodies are gathered as 4 rows (vx, vy, w, pad) and transposed (lanes_avx2.hpp).
 #include <immintrin.h>
 
 #include "contact_kernel.hpp"
+#include "lanes_avx2.hpp"
 
 namespace dem2d {
 
-namespace {
-__attribute__((target("avx2"), always_inline)) inline void transpose(__m256d r0, __m256d r1, __m256d r2,
-                                                      __m256d r3, __m256d& vx, __m256d& vy,
-                                                      __m256d& w) {
-  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-  vx = _mm256_permute2f128_pd(t0, t2, 0x20);
-  w = _mm256_permute2f128_pd(t0, t2, 0x31);
-  vy = _mm256_permute2f128_pd(t1, t3, 0x20);
-}
-
-__attribute__((target("avx2"), always_inline)) inline void untranspose(__m256d vx, __m256d vy, __m256d w,
-                                                        __m256d& r0, __m256d& r1, __m256d& r2,
-                                                        __m256d& r3) {
-  const __m256d z = _mm256_setzero_pd();
-  const __m256d t0 = _mm256_permute2f128_pd(vx, w, 0x20), t2 = _mm256_permute2f128_pd(vx, w, 0x31);
-  const __m256d t1 = _mm256_permute2f128_pd(vy, z, 0x20), t3 = _mm256_permute2f128_pd(vy, z, 0x31);
-  r0 = _mm256_unpacklo_pd(t0, t1);
-  r1 = _mm256_unpackhi_pd(t0, t1);
-  r2 = _mm256_unpacklo_pd(t2, t3);
-  r3 = _mm256_unpackhi_pd(t2, t3);
-}
-}  // namespace
 
 // A group's local iterations are one long dependency chain (about 40 cycles a step):
 // two groups are stepped in lockstep so that their chains overlap, which the processor

@@ -187,7 +187,7 @@ struct ViewSpace {
   ContactView& v;
   const SolveOptions& o;
   std::vector<BodyVel> prev{};
-  ViewImpulses imp{v, o.team};
+  ViewImpulses imp{v, o.team, o.isa};
   std::vector<double> wslot{};  // W_nn per slot, contiguous (Anderson's weights)
   const double* weights() {
     wslot.resize(v.slots);

@@ -1,0 +1,109 @@
+// Anderson's second pass (anderson.cpp) on the coloured view's lane blocks, 4 slots at a
+// time in AVX2 registers: x+ = G(x) - dG gamma, projected on the Coulomb cone
+// (bipotential.hpp project_cone), pushed into the bodies of the slots where it changed
+// (ViewImpulses::set), then kept as the next iterate. The scalar pass's IEEE operations in
+// its order, no FMA, and a lane that does not change writes nothing: the same bits.
+#include <immintrin.h>
+
+#include "anderson.hpp"
+#include "lanes_avx2.hpp"
+
+namespace dem2d {
+
+namespace {
+// [n0 t0 n1 t1], [n2 t2 n3 t3] -> [n0 n1 n2 n3], [t0 t1 t2 t3] and back.
+__attribute__((target("avx2"), always_inline)) inline void split(const double* p, __m256d& n,
+                                                                 __m256d& t) {
+  const __m256d a = _mm256_loadu_pd(p), b = _mm256_loadu_pd(p + 4);
+  n = _mm256_permute4x64_pd(_mm256_unpacklo_pd(a, b), 0xD8);
+  t = _mm256_permute4x64_pd(_mm256_unpackhi_pd(a, b), 0xD8);
+}
+__attribute__((target("avx2"), always_inline)) inline void join(__m256d n, __m256d t, double* p) {
+  const __m256d lo = _mm256_unpacklo_pd(n, t), hi = _mm256_unpackhi_pd(n, t);
+  _mm256_storeu_pd(p, _mm256_permute2f128_pd(lo, hi, 0x20));
+  _mm256_storeu_pd(p + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
+}
+
+// Bit l of `bits` -> lane l all ones.
+__attribute__((target("avx2"), always_inline)) inline __m256d lanes(unsigned bits) {
+  return _mm256_castsi256_pd(_mm256_cmpgt_epi64(
+      _mm256_and_si256(_mm256_set1_epi64x(bits), _mm256_setr_epi64x(1, 2, 4, 8)),
+      _mm256_setzero_si256()));
+}
+
+// Rows of the bodies at byte offsets o[l], each lane l of mask m moved by (dx, dy, dw).
+__attribute__((target("avx2"), always_inline)) inline void move(char* vb, const std::int32_t* o,
+                                                                __m256d m, __m256d dx, __m256d dy,
+                                                                __m256d dw, bool add) {
+  auto P = [vb](std::int32_t off) { return reinterpret_cast<double*>(vb + off); };
+  __m256d vx, vy, w, r0, r1, r2, r3;
+  transpose(_mm256_loadu_pd(P(o[0])), _mm256_loadu_pd(P(o[1])), _mm256_loadu_pd(P(o[2])),
+            _mm256_loadu_pd(P(o[3])), vx, vy, w);
+  const __m256d nx = add ? _mm256_add_pd(vx, dx) : _mm256_sub_pd(vx, dx);
+  const __m256d ny = add ? _mm256_add_pd(vy, dy) : _mm256_sub_pd(vy, dy);
+  untranspose(_mm256_blendv_pd(vx, nx, m), _mm256_blendv_pd(vy, ny, m),
+              _mm256_blendv_pd(w, _mm256_sub_pd(w, dw), m), r0, r1, r2, r3);
+  const int bits = _mm256_movemask_pd(m);
+  if (bits & 1) _mm256_storeu_pd(P(o[0]), r0);
+  if (bits & 2) _mm256_storeu_pd(P(o[1]), r1);
+  if (bits & 4) _mm256_storeu_pd(P(o[2]), r2);
+  if (bits & 8) _mm256_storeu_pd(P(o[3]), r3);
+}
+}  // namespace
+
+__attribute__((target("avx2"))) void anderson_lanes_avx2(ContactView& v, std::size_t b0,
+                                                         std::size_t b1, int k,
+                                                         const double* const* dG,
+                                                         const double* gamma, double* x) {
+  char* vb = reinterpret_cast<char*>(v.v.data());
+  const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd(),
+                one = _mm256_set1_pd(1.0);
+  for (std::size_t g = b0; g < b1; ++g) {
+    LaneBlock& B = v.blk[g];
+    const std::size_t e = 2 * kLanes * g;  // the block's first entry in the columns
+    const __m256d gn = _mm256_load_pd(B.rn), gt = _mm256_load_pd(B.rt);
+    __m256d xn = gn, xt = gt;
+    for (int p = 0; p < k; ++p) {
+      __m256d Gn, Gt;
+      split(dG[p] + e, Gn, Gt);
+      const __m256d gp = _mm256_set1_pd(gamma[p]);
+      xn = _mm256_sub_pd(xn, _mm256_mul_pd(gp, Gn));
+      xt = _mm256_sub_pd(xt, _mm256_mul_pd(gp, Gt));
+    }
+    // project_cone: separation, stick, or onto the boundary (slip)
+    const __m256d mu = _mm256_load_pd(B.mu), at = _mm256_andnot_pd(sign, xt);
+    const __m256d sep = _mm256_cmp_pd(_mm256_mul_pd(mu, at), _mm256_xor_pd(xn, sign), _CMP_LE_OQ);
+    const __m256d stick = _mm256_cmp_pd(at, _mm256_mul_pd(mu, xn), _CMP_LE_OQ);
+    const __m256d rns = _mm256_div_pd(_mm256_add_pd(xn, _mm256_mul_pd(mu, at)),
+                                      _mm256_add_pd(one, _mm256_mul_pd(mu, mu)));
+    const __m256d rts = _mm256_or_pd(_mm256_andnot_pd(sign, _mm256_mul_pd(mu, rns)),
+                                     _mm256_and_pd(sign, xt));
+    const __m256d pn = _mm256_blendv_pd(_mm256_blendv_pd(rns, xn, stick), zero, sep);
+    const __m256d pt = _mm256_blendv_pd(_mm256_blendv_pd(rts, xt, stick), zero, sep);
+    const __m256d changed = _mm256_or_pd(_mm256_cmp_pd(pn, gn, _CMP_NEQ_UQ),
+                                         _mm256_cmp_pd(pt, gt, _CMP_NEQ_UQ));
+    const int ch = _mm256_movemask_pd(changed);
+    if (ch) {  // ViewImpulses::set on the lanes that changed: j gains, i loses
+      const __m256d dn = _mm256_sub_pd(pn, gn), dt = _mm256_sub_pd(pt, gt);
+      const __m256d nx = _mm256_load_pd(B.nx), ny = _mm256_load_pd(B.ny);
+      const __m256d px = _mm256_sub_pd(_mm256_mul_pd(dn, nx), _mm256_mul_pd(dt, ny));
+      const __m256d py = _mm256_add_pd(_mm256_mul_pd(dn, ny), _mm256_mul_pd(dt, nx));
+      const unsigned wj = (B.writes >> 4) & static_cast<unsigned>(ch), wi = B.writes & static_cast<unsigned>(ch);
+      if (wj) {
+        const __m256d mj = _mm256_load_pd(B.imj);
+        move(vb, B.oj, lanes(wj), _mm256_mul_pd(mj, px), _mm256_mul_pd(mj, py),
+             _mm256_mul_pd(_mm256_load_pd(B.iIj), dt), true);
+      }
+      if (wi) {
+        const __m256d mi = _mm256_load_pd(B.imi);
+        move(vb, B.oi, lanes(wi), _mm256_mul_pd(mi, px), _mm256_mul_pd(mi, py),
+             _mm256_mul_pd(_mm256_load_pd(B.iIi), dt), false);
+      }
+      _mm256_store_pd(B.rn, _mm256_blendv_pd(gn, pn, changed));
+      _mm256_store_pd(B.rt, _mm256_blendv_pd(gt, pt, changed));
+    }
+    join(_mm256_load_pd(B.rn), _mm256_load_pd(B.rt), x + e);
+  }
+}
+
+}  // namespace dem2d
