@@ -57,7 +57,7 @@ bool small_solve(int k, double* A, double* r, double* g) {
 }
 }  // namespace
 
-void Anderson::Sums::add(const Sums& o, int n) {
+void AndersonSums::add(const AndersonSums& o, int n) {
   fn2 += o.fn2;
   self += o.self;
   gself += o.gself;
@@ -84,7 +84,22 @@ void Anderson::step(Imp& c) {
   blocks_.assign(std::max<std::size_t>(1, (nc + kBlock - 1) / kBlock), Sums{});
   for_blocks(c.team, blocks_.size(), [&](std::size_t blk) {
     Sums& S = blocks_[blk];
-    for (std::size_t a = blk * kBlock, e = std::min(nc, a + kBlock); a < e; ++a) {
+    std::size_t a = blk * kBlock;
+    const std::size_t e = std::min(nc, a + kBlock);
+    if constexpr (std::is_same_v<Imp, ViewImpulses>) {
+      if (c.isa == Isa::Avx2) {  // whole lane blocks 4 slots at a time, the tail below
+        const double *P[kMaxMemory], *Q[kMaxMemory];
+        for (int q = 0; q < no; ++q) {
+          P[q] = dF_.data() + others[q] * n2;
+          Q[q] = dG_.data() + others[q] * n2;
+        }
+        const std::size_t e4 = a + (e - a) / kLanes * kLanes;
+        anderson_first_avx2(c.v, a, e4, sw_.data(), x_.data(), fprev_.data(), gprev_.data(),
+                            Fh, Gh, have_prev_, no, P, Q, S);
+        a = e4;
+      }
+    }
+    for (; a < e; ++a) {
       const double gn = c.rn(a), gt = c.rt(a), s = sw_[a];
       const double fn = s * (gn - x_[2 * a]), ft = s * (gt - x_[2 * a + 1]);
       S.fn2 += fn * fn + ft * ft;

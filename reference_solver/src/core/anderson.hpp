@@ -130,6 +130,22 @@ struct ViewImpulses {
   }
 };
 
+// Pass 1's dot products over one block of slots (Anderson::kBlock).
+struct AndersonSums {
+  static constexpr int kMax = 16;  // Anderson::kMaxMemory
+  double fn2 = 0, self = 0, gself = 0, rhs_new = 0;
+  double dots[kMax] = {}, gdots[kMax] = {}, rhs[kMax] = {};
+  void add(const AndersonSums& o, int n);
+};
+
+// Anderson's first pass on the view's slots [a0, a1) (multiples of 4), 4 at a time with
+// AVX2 (anderson_avx2.cpp): the differences, and the sums added into S slot by slot in
+// slot order, as the scalar pass does. P, Q: the no other columns of dF and dG.
+void anderson_first_avx2(const ContactView& v, std::size_t a0, std::size_t a1,
+                         const double* sw, const double* x, double* fprev, double* gprev,
+                         double* Fh, double* Gh, bool prev, int no, const double* const* P,
+                         const double* const* Q, AndersonSums& S);
+
 // Anderson's second pass on the view's lane blocks [b0, b1) (anderson_avx2.cpp): with k
 // columns dG[p] (2 per slot) and weights gamma, the scalar pass's operations, 4 slots at a
 // time; x (2 per slot) receives the new iterate.
@@ -138,7 +154,7 @@ void anderson_lanes_avx2(ContactView& v, std::size_t b0, std::size_t b1, int k,
 
 class Anderson {
  public:
-  static constexpr int kMaxMemory = 16;
+  static constexpr int kMaxMemory = AndersonSums::kMax;
   static constexpr double kMaxStep = 1e3;
   // Steps every kPeriod sweeps (on the two-sweep map): half the cost for about the same
   // sweeps (pressure twin: 8.8 s against 12.1 s every sweep; plain Gauss-Seidel 31 s).
@@ -164,11 +180,7 @@ class Anderson {
   std::vector<double> x_;            // 2 per contact: the iterate the sweep started from
   std::vector<double> fprev_, gprev_;
   std::vector<double> dF_, dG_;      // m columns of 2 per contact
-  struct Sums {  // pass 1's dot products over one block
-    double fn2 = 0, self = 0, gself = 0, rhs_new = 0;
-    double dots[kMaxMemory] = {}, gdots[kMaxMemory] = {}, rhs[kMaxMemory] = {};
-    void add(const Sums& o, int n);
-  };
+  using Sums = AndersonSums;
   std::vector<Sums> blocks_;
   double gram_[kMaxMemory * kMaxMemory] = {};   // <dF_p, dF_q>
   double gramg_[kMaxMemory * kMaxMemory] = {};  // <dG_p, dG_q>, weighted by W_nn

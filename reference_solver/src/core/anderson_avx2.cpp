@@ -1,8 +1,10 @@
-// Anderson's second pass (anderson.cpp) on the coloured view's lane blocks, 4 slots at a
-// time in AVX2 registers: x+ = G(x) - dG gamma, projected on the Coulomb cone
-// (bipotential.hpp project_cone), pushed into the bodies of the slots where it changed
-// (ViewImpulses::set), then kept as the next iterate. The scalar pass's IEEE operations in
-// its order, no FMA, and a lane that does not change writes nothing: the same bits.
+// Anderson's two passes (anderson.cpp) on the coloured view, 4 slots at a time in AVX2
+// registers. First: f = sqrt(W_nn) (G(x) - x), the differences, and the dot products,
+// whose terms are formed 4 at a time and added slot by slot in slot order. Second:
+// x+ = G(x) - dG gamma, projected on the Coulomb cone (bipotential.hpp project_cone),
+// pushed into the bodies of the slots where it changed (ViewImpulses::set), then kept as
+// the next iterate. The scalar passes' IEEE operations in their order, no FMA, and a lane
+// that does not change writes nothing: the same bits.
 #include <immintrin.h>
 
 #include "anderson.hpp"
@@ -49,7 +51,58 @@ __attribute__((target("avx2"), always_inline)) inline void move(char* vb, const 
   if (bits & 4) _mm256_storeu_pd(P(o[2]), r2);
   if (bits & 8) _mm256_storeu_pd(P(o[3]), r3);
 }
+
+
+// acc += t[0], += t[1], += t[2], += t[3]: the scalar loop's order.
+__attribute__((target("avx2"), always_inline)) inline void add_in_order(double& acc, __m256d t) {
+  alignas(32) double v[4];
+  _mm256_store_pd(v, t);
+  acc += v[0];
+  acc += v[1];
+  acc += v[2];
+  acc += v[3];
+}
 }  // namespace
+
+__attribute__((target("avx2"))) void anderson_first_avx2(
+    const ContactView& v, std::size_t a0, std::size_t a1, const double* sw, const double* x,
+    double* fprev, double* gprev, double* Fh, double* Gh, bool prev, int no,
+    const double* const* P, const double* const* Q, AndersonSums& S) {
+  AndersonSums t = S;  // in locals: the stores below cannot alias them
+  for (std::size_t a = a0; a < a1; a += kLanes) {
+    const LaneBlock& B = v.blk[a / kLanes];
+    const std::size_t e = 2 * a;
+    const __m256d gn = _mm256_load_pd(B.rn), gt = _mm256_load_pd(B.rt), s = _mm256_loadu_pd(sw + a);
+    __m256d xn, xt;
+    split(x + e, xn, xt);
+    const __m256d fn = _mm256_mul_pd(s, _mm256_sub_pd(gn, xn));
+    const __m256d ft = _mm256_mul_pd(s, _mm256_sub_pd(gt, xt));
+    add_in_order(t.fn2, _mm256_add_pd(_mm256_mul_pd(fn, fn), _mm256_mul_pd(ft, ft)));
+    if (prev) {
+      __m256d pn, pt, qn, qt;
+      split(fprev + e, pn, pt);
+      split(gprev + e, qn, qt);
+      const __m256d Fn = _mm256_sub_pd(fn, pn), Ft = _mm256_sub_pd(ft, pt);
+      const __m256d Gn = _mm256_sub_pd(gn, qn), Gt = _mm256_sub_pd(gt, qt), w = _mm256_mul_pd(s, s);
+      join(Fn, Ft, Fh + e);
+      join(Gn, Gt, Gh + e);
+      add_in_order(t.self, _mm256_add_pd(_mm256_mul_pd(Fn, Fn), _mm256_mul_pd(Ft, Ft)));
+      add_in_order(t.gself, _mm256_mul_pd(w, _mm256_add_pd(_mm256_mul_pd(Gn, Gn), _mm256_mul_pd(Gt, Gt))));
+      add_in_order(t.rhs_new, _mm256_add_pd(_mm256_mul_pd(Fn, fn), _mm256_mul_pd(Ft, ft)));
+      for (int q = 0; q < no; ++q) {
+        __m256d p0, p1, g0, g1;
+        split(P[q] + e, p0, p1);
+        split(Q[q] + e, g0, g1);
+        add_in_order(t.dots[q], _mm256_add_pd(_mm256_mul_pd(p0, Fn), _mm256_mul_pd(p1, Ft)));
+        add_in_order(t.gdots[q], _mm256_mul_pd(w, _mm256_add_pd(_mm256_mul_pd(g0, Gn), _mm256_mul_pd(g1, Gt))));
+        add_in_order(t.rhs[q], _mm256_add_pd(_mm256_mul_pd(p0, fn), _mm256_mul_pd(p1, ft)));
+      }
+    }
+    join(fn, ft, fprev + e);
+    join(gn, gt, gprev + e);
+  }
+  S = t;
+}
 
 __attribute__((target("avx2"))) void anderson_lanes_avx2(ContactView& v, std::size_t b0,
                                                          std::size_t b1, int k,
