@@ -129,3 +129,27 @@ TEST(Coloured, OneOrTwoThreadsGiveTheSameBitsOverSeveralBlocks) {
   };
   EXPECT_TRUE(same_bits(run("engine.reference.threads=1"), run("engine.reference.threads=2")));
 }
+
+// The residual of a view, AVX2 against scalar lanes, bit for bit: on the pressure twin's
+// packing 60 steps into the collapse (every regime present), impulses as the solve left
+// them and then perturbed (so that separation, stick and slip all project).
+TEST(Coloured, ResidualAvx2AndScalarGiveTheSameBits) {
+  if (best_isa() != Isa::Avx2) GTEST_SKIP() << "no AVX2 here";
+  Simulation sim = make({"engine.reference.solve_order=coloured"});
+  StepRecord rec;
+  for (int k = 0; k < 60; ++k) ASSERT_TRUE(sim.advance(rec));
+  std::vector<Contact> c = sim.stepper().contacts().c;
+  ASSERT_GT(c.size(), 40u);
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1)
+      for (std::size_t a = 0; a < c.size(); ++a) {
+        c[a].rn *= (a % 3 == 0) ? -1.0 : 1.5;
+        c[a].rt += (a % 2 ? 1.0 : -1.0) * c[a].mu * std::fabs(c[a].rn);
+      }
+    ContactView v;
+    v.build(c, sim.world().body.data(), sim.world().n(), nullptr, nullptr, nullptr, nullptr, 1);
+    const double s = view_residual(v, 0.7, 1e-3, Isa::Scalar), x = view_residual(v, 0.7, 1e-3, Isa::Avx2);
+    EXPECT_GT(s, 0.0);
+    EXPECT_EQ(std::memcmp(&s, &x, sizeof s), 0) << s << " " << x;
+  }
+}

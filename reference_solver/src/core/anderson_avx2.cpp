@@ -53,15 +53,6 @@ __attribute__((target("avx2"), always_inline)) inline void move(char* vb, const 
 }
 
 
-// acc += t[0], += t[1], += t[2], += t[3]: the scalar loop's order.
-__attribute__((target("avx2"), always_inline)) inline void add_in_order(double& acc, __m256d t) {
-  alignas(32) double v[4];
-  _mm256_store_pd(v, t);
-  acc += v[0];
-  acc += v[1];
-  acc += v[2];
-  acc += v[3];
-}
 }  // namespace
 
 __attribute__((target("avx2"))) void anderson_first_avx2(
@@ -77,7 +68,7 @@ __attribute__((target("avx2"))) void anderson_first_avx2(
     split(x + e, xn, xt);
     const __m256d fn = _mm256_mul_pd(s, _mm256_sub_pd(gn, xn));
     const __m256d ft = _mm256_mul_pd(s, _mm256_sub_pd(gt, xt));
-    add_in_order(t.fn2, _mm256_add_pd(_mm256_mul_pd(fn, fn), _mm256_mul_pd(ft, ft)));
+    add_in_slot_order(t.fn2, _mm256_add_pd(_mm256_mul_pd(fn, fn), _mm256_mul_pd(ft, ft)));
     if (prev) {
       __m256d pn, pt, qn, qt;
       split(fprev + e, pn, pt);
@@ -86,16 +77,16 @@ __attribute__((target("avx2"))) void anderson_first_avx2(
       const __m256d Gn = _mm256_sub_pd(gn, qn), Gt = _mm256_sub_pd(gt, qt), w = _mm256_mul_pd(s, s);
       join(Fn, Ft, Fh + e);
       join(Gn, Gt, Gh + e);
-      add_in_order(t.self, _mm256_add_pd(_mm256_mul_pd(Fn, Fn), _mm256_mul_pd(Ft, Ft)));
-      add_in_order(t.gself, _mm256_mul_pd(w, _mm256_add_pd(_mm256_mul_pd(Gn, Gn), _mm256_mul_pd(Gt, Gt))));
-      add_in_order(t.rhs_new, _mm256_add_pd(_mm256_mul_pd(Fn, fn), _mm256_mul_pd(Ft, ft)));
+      add_in_slot_order(t.self, _mm256_add_pd(_mm256_mul_pd(Fn, Fn), _mm256_mul_pd(Ft, Ft)));
+      add_in_slot_order(t.gself, _mm256_mul_pd(w, _mm256_add_pd(_mm256_mul_pd(Gn, Gn), _mm256_mul_pd(Gt, Gt))));
+      add_in_slot_order(t.rhs_new, _mm256_add_pd(_mm256_mul_pd(Fn, fn), _mm256_mul_pd(Ft, ft)));
       for (int q = 0; q < no; ++q) {
         __m256d p0, p1, g0, g1;
         split(P[q] + e, p0, p1);
         split(Q[q] + e, g0, g1);
-        add_in_order(t.dots[q], _mm256_add_pd(_mm256_mul_pd(p0, Fn), _mm256_mul_pd(p1, Ft)));
-        add_in_order(t.gdots[q], _mm256_mul_pd(w, _mm256_add_pd(_mm256_mul_pd(g0, Gn), _mm256_mul_pd(g1, Gt))));
-        add_in_order(t.rhs[q], _mm256_add_pd(_mm256_mul_pd(p0, fn), _mm256_mul_pd(p1, ft)));
+        add_in_slot_order(t.dots[q], _mm256_add_pd(_mm256_mul_pd(p0, Fn), _mm256_mul_pd(p1, Ft)));
+        add_in_slot_order(t.gdots[q], _mm256_mul_pd(w, _mm256_add_pd(_mm256_mul_pd(g0, Gn), _mm256_mul_pd(g1, Gt))));
+        add_in_slot_order(t.rhs[q], _mm256_add_pd(_mm256_mul_pd(p0, fn), _mm256_mul_pd(p1, ft)));
       }
     }
     join(fn, ft, fprev + e);
@@ -109,8 +100,6 @@ __attribute__((target("avx2"))) void anderson_lanes_avx2(ContactView& v, std::si
                                                          const double* const* dG,
                                                          const double* gamma, double* x) {
   char* vb = reinterpret_cast<char*>(v.v.data());
-  const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd(),
-                one = _mm256_set1_pd(1.0);
   for (std::size_t g = b0; g < b1; ++g) {
     LaneBlock& B = v.blk[g];
     const std::size_t e = 2 * kLanes * g;  // the block's first entry in the columns
@@ -123,16 +112,8 @@ __attribute__((target("avx2"))) void anderson_lanes_avx2(ContactView& v, std::si
       xn = _mm256_sub_pd(xn, _mm256_mul_pd(gp, Gn));
       xt = _mm256_sub_pd(xt, _mm256_mul_pd(gp, Gt));
     }
-    // project_cone: separation, stick, or onto the boundary (slip)
-    const __m256d mu = _mm256_load_pd(B.mu), at = _mm256_andnot_pd(sign, xt);
-    const __m256d sep = _mm256_cmp_pd(_mm256_mul_pd(mu, at), _mm256_xor_pd(xn, sign), _CMP_LE_OQ);
-    const __m256d stick = _mm256_cmp_pd(at, _mm256_mul_pd(mu, xn), _CMP_LE_OQ);
-    const __m256d rns = _mm256_div_pd(_mm256_add_pd(xn, _mm256_mul_pd(mu, at)),
-                                      _mm256_add_pd(one, _mm256_mul_pd(mu, mu)));
-    const __m256d rts = _mm256_or_pd(_mm256_andnot_pd(sign, _mm256_mul_pd(mu, rns)),
-                                     _mm256_and_pd(sign, xt));
-    const __m256d pn = _mm256_blendv_pd(_mm256_blendv_pd(rns, xn, stick), zero, sep);
-    const __m256d pt = _mm256_blendv_pd(_mm256_blendv_pd(rts, xt, stick), zero, sep);
+    __m256d pn, pt;
+    project_cone_avx2(xn, xt, _mm256_load_pd(B.mu), pn, pt);
     const __m256d changed = _mm256_or_pd(_mm256_cmp_pd(pn, gn, _CMP_NEQ_UQ),
                                          _mm256_cmp_pd(pt, gt, _CMP_NEQ_UQ));
     const int ch = _mm256_movemask_pd(changed);

@@ -171,9 +171,18 @@ void freeze_view(ContactView& v) {
   }
 }
 
-double view_residual(const ContactView& v, double rho, double qnorm) {
+// The four sums of view_residual over every slot, 4 at a time (contact_kernel_avx2.cpp).
+void view_residual_sums_avx2(const ContactView& v, double rho, double& se, double& sc,
+                             double& su, double& sr);
+
+double view_residual(const ContactView& v, double rho, double qnorm, Isa isa) {
   double se = 0, sc = 0, su = 0, sr = 0;
-  for (std::size_t s = 0; s < v.slots; ++s) {
+  std::size_t s = 0;
+  if (isa == Isa::Avx2) {
+    view_residual_sums_avx2(v, rho, se, sc, su, sr);
+    s = v.slots;
+  }
+  for (; s < v.slots; ++s) {
     const LaneBlock& B = v.blk[s / kLanes];
     const ColdBlock& C = v.cold[s / kLanes];
     const int l = static_cast<int>(s % kLanes);

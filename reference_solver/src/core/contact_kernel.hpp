@@ -34,7 +34,8 @@ void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* 
 // sfix = mu |u_t| of every slot at the current velocities.
 void freeze_view(ContactView& v);
 
-// Residual of the view's current state, as contact_residual() (gauss_seidel.hpp).
-double view_residual(const ContactView& v, double rho, double qnorm);
+// Residual of the view's current state, as contact_residual() (gauss_seidel.hpp); with
+// AVX2 the terms 4 slots at a time, each sum added slot by slot in slot order: the same bits.
+double view_residual(const ContactView& v, double rho, double qnorm, Isa isa = Isa::Scalar);
 
 }  // namespace dem2d

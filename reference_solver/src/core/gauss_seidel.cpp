@@ -216,7 +216,7 @@ struct ViewSpace {
     d2 = ss.d2;
     r2 = ss.r2;
   }
-  double residual() const { return view_residual(v, o.rho, o.qnorm); }
+  double residual() const { return view_residual(v, o.rho, o.qnorm, o.isa); }
   void save() { prev.assign(v.v.begin(), v.v.begin() + v.bodies); }
   void norms(const BodyMetric& m, double& dch, double& tot) const {
     double a = 0, t = 0;

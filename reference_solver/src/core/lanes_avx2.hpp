@@ -1,5 +1,6 @@
 // Body rows in AVX2 registers: 4 records (vx, vy, w, pad) of contact_view.hpp's BodyVel
-// transposed into lanes and back, as Box2D v3's contact_solver.c does with its body states.
+// transposed into lanes and back, as Box2D v3's contact_solver.c does with its body states;
+// a 4-slot sum added in slot order; the cone projection.
 // For the files that enable AVX2 per function (target attribute): no FMA, the portable
 // baseline's rounding.
 #pragma once
@@ -26,6 +27,32 @@ __attribute__((target("avx2"), always_inline)) inline void untranspose(__m256d v
   r1 = _mm256_unpackhi_pd(t0, t1);
   r2 = _mm256_unpacklo_pd(t2, t3);
   r3 = _mm256_unpackhi_pd(t2, t3);
+}
+
+// acc += t[0], += t[1], += t[2], += t[3]: a sum over 4 slots in the scalar loop's order.
+__attribute__((target("avx2"), always_inline)) inline void add_in_slot_order(double& acc, __m256d t) {
+  alignas(32) double x[4];
+  _mm256_store_pd(x, t);
+  acc += x[0];
+  acc += x[1];
+  acc += x[2];
+  acc += x[3];
+}
+
+// bipotential.hpp project_cone on 4 lanes, the same operations: separation (0, 0), stick
+// (tn, tt), or onto the boundary ((tn + mu |tt|) / (1 + mu^2), its mu-multiple signed as tt).
+__attribute__((target("avx2"), always_inline)) inline void project_cone_avx2(
+    __m256d tn, __m256d tt, __m256d mu, __m256d& pn, __m256d& pt) {
+  const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd();
+  const __m256d at = _mm256_andnot_pd(sign, tt);
+  const __m256d sep = _mm256_cmp_pd(_mm256_mul_pd(mu, at), _mm256_xor_pd(tn, sign), _CMP_LE_OQ);
+  const __m256d stick = _mm256_cmp_pd(at, _mm256_mul_pd(mu, tn), _CMP_LE_OQ);
+  const __m256d rns = _mm256_div_pd(_mm256_add_pd(tn, _mm256_mul_pd(mu, at)),
+                                    _mm256_add_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(mu, mu)));
+  const __m256d rts = _mm256_or_pd(_mm256_andnot_pd(sign, _mm256_mul_pd(mu, rns)),
+                                   _mm256_and_pd(sign, tt));
+  pn = _mm256_blendv_pd(_mm256_blendv_pd(rns, tn, stick), zero, sep);
+  pt = _mm256_blendv_pd(_mm256_blendv_pd(rts, tt, stick), zero, sep);
 }
 
 }  // namespace dem2d
