@@ -167,7 +167,6 @@ __attribute__((target("avx2"))) void view_residual_sums_avx2(const ContactView& 
   const char* vb = reinterpret_cast<const char*>(v.v.data());
   const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd();
   const __m256d R = _mm256_set1_pd(rho);
-  auto P = [vb](std::int32_t o) { return reinterpret_cast<const double*>(vb + o); };
   double a_se = se, a_sc = sc, a_su = su, a_sr = sr;
   const std::size_t nblk = (v.slots + kLanes - 1) / kLanes;
   for (std::size_t g = 0; g < nblk; ++g) {
@@ -176,22 +175,9 @@ __attribute__((target("avx2"))) void view_residual_sums_avx2(const ContactView& 
     const __m256d live = _mm256_castsi256_pd(_mm256_cmpgt_epi64(
         _mm256_cvtepi32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(C.table))),
         _mm256_set1_epi64x(-1)));
-    __m256d vix, viy, wi, vjx, vjy, wj;
-    // the view's offsets hold i and j as written by build(): bi, bj
-    transpose(_mm256_loadu_pd(P(B.oi[0])), _mm256_loadu_pd(P(B.oi[1])),
-              _mm256_loadu_pd(P(B.oi[2])), _mm256_loadu_pd(P(B.oi[3])), vix, viy, wi);
-    transpose(_mm256_loadu_pd(P(B.oj[0])), _mm256_loadu_pd(P(B.oj[1])),
-              _mm256_loadu_pd(P(B.oj[2])), _mm256_loadu_pd(P(B.oj[3])), vjx, vjy, wj);
-    const __m256d nx = _mm256_load_pd(B.nx), ny = _mm256_load_pd(B.ny);
-    const __m256d dvx = _mm256_sub_pd(vjx, vix), dvy = _mm256_sub_pd(vjy, viy);
-    const __m256d tx = _mm256_xor_pd(ny, sign);
-    const __m256d un = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dvx, nx), _mm256_mul_pd(dvy, ny)),
-                                     _mm256_load_pd(B.shift));
-    const __m256d ut = _mm256_add_pd(
-        _mm256_sub_pd(_mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(dvx, tx), _mm256_mul_pd(dvy, nx)),
-                                    _mm256_mul_pd(_mm256_load_pd(B.rj), wj)),
-                      _mm256_mul_pd(_mm256_load_pd(B.ri), wi)),
-        _mm256_load_pd(B.shift_t));
+    Parked parked;  // the velocities gather() keeps for a scatter: unused here
+    __m256d un, ut;
+    gather(vb, B, parked, un, ut);
     const __m256d rn = _mm256_load_pd(B.rn), rt = _mm256_load_pd(B.rt), mu = _mm256_load_pd(B.mu);
     const __m256d tn = _mm256_sub_pd(
         rn, _mm256_mul_pd(R, _mm256_add_pd(un, _mm256_mul_pd(mu, _mm256_andnot_pd(sign, ut)))));
