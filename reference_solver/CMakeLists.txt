@@ -10,8 +10,10 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 # -O2 plus FMA/AVX2 of this machine class would break bit-identity across hosts: keep
 # the portable x86-64 baseline; no -ffast-math (NaN detection must keep working).
+# -ffp-contract=off: no fused multiply-add either where a function enables AVX-512 (which
+# brings FMA), so that its lanes round as the scalar ones (contact_kernel_avx512.cpp).
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
-add_compile_options(-Wall -Wextra)
+add_compile_options(-Wall -Wextra -ffp-contract=off)
 
 find_package(tomlplusplus REQUIRED)   # Debian libtomlplusplus-dev (compiled library)
 find_package(GTest REQUIRED)          # Debian libgtest-dev

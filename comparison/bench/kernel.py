@@ -86,7 +86,8 @@ def _row(grains, variant, ds):
     row.update(contacts=statistics.median(d["mean_contacts"] for d in ok),
                ns_per_contact_sweep=statistics.median(ns), ns_min=min(ns), ns_max=max(ns),
                detect_ns_per_grain=statistics.median(d["detect_ns_per_grain"] for d in ok),
-               peak_rss_mb=rss / 1024, bytes_per_grain=1024 * rss / grains)
+               peak_rss_mb=rss / 1024, bytes_per_grain=1024 * rss / grains,
+               lanes=ok[0].get("lanes"))
     return row
 
 

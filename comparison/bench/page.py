@@ -240,14 +240,18 @@ def write(path, results, summ, machine, figs):
                  f"(every contact closed), <code>dem2d bench-step --sweeps {kn.get('sweeps', 50)}</code> with the "
                  "default solver settings; ns per contact per sweep = solve time / (contacts "
                  "× sweeps), median of the repetitions (taken in rounds); memory = the "
-                 "process's peak RSS per grain.</p>")
+                 "process's peak RSS per grain. Lanes: the widest vector instructions the "
+                 "coloured sweep used on this processor (AVX-512, AVX2 or scalar; the same "
+                 "results with each).</p>")
         rows = [[_v(r["grains"], "{:.0f}"), _v(r.get("contacts"), "{:.0f}"),
                  html.escape(r["variant"]), _v(r.get("ns_per_contact_sweep"), "{:.3g}", " ns"),
                  _v(r.get("ns_min"), "{:.3g}"), _v(r.get("ns_max"), "{:.3g}"),
-                 _v(r.get("bytes_per_grain"), "{:.0f}", " B"), html.escape(r.get("error", ""))]
+                 _v(r.get("bytes_per_grain"), "{:.0f}", " B"),
+                 html.escape(str(r.get("lanes") or "")) if "coloured" in r["variant"] else "",
+                 html.escape(r.get("error", ""))]
                 for r in kn["rows"]]
         h.append(_table(["grains", "contacts", "variant", "ns/contact/sweep", "min", "max",
-                         "bytes/grain", "error"], rows, left=(2,)))
+                         "bytes/grain", "lanes", "error"], rows, left=(2,)))
         if kn.get("thread_speedup"):
             h.append("<p>2 threads over 1 (coloured; median over the rounds of each round's ratio): " + ", ".join(
                 f"{k} grains {v:.2f}×" for k, v in sorted(kn["thread_speedup"].items(),

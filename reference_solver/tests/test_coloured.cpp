@@ -1,5 +1,6 @@
-// The coloured sweep (contact_view.hpp, contact_kernel.hpp): AVX2 and scalar lanes, one
-// or two threads give the same bits; it reaches the sequential order's fixed point.
+// The coloured sweep (contact_view.hpp, contact_kernel.hpp): AVX-512, AVX2 and scalar
+// lanes, one or two threads give the same bits; it reaches the sequential order's fixed
+// point.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -30,10 +31,10 @@ std::vector<double> state(Simulation& sim) {
   return out;
 }
 
-std::vector<double> run(const std::vector<std::string>& sets, bool scalar, int steps = 60) {
+std::vector<double> run(const std::vector<std::string>& sets, Isa lanes, int steps = 60) {
   Simulation sim = make(sets);
   StepParams p = sim.stepper().params();
-  p.scalar = scalar;
+  p.max_isa = lanes;
   sim.stepper().set_params(p);
   StepRecord rec;
   for (int k = 0; k < steps; ++k) EXPECT_TRUE(sim.advance(rec));
@@ -45,22 +46,28 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 }
 }  // namespace
 
-TEST(Coloured, Avx2AndScalarLanesGiveTheSameBits) {
-  if (best_isa() != Isa::Avx2) GTEST_SKIP() << "no AVX2 here";
+// Every lane width this processor has against the scalar lanes (the kernel, both of
+// Anderson's passes and the residual: all of a step's coloured work).
+TEST(Coloured, EveryLaneWidthGivesTheSameBits) {
+  if (best_isa() == Isa::Scalar) GTEST_SKIP() << "no AVX2 here";
   const std::vector<std::string> sets = {"engine.reference.solve_order=coloured",
                                          "engine.reference.threads=1"};
-  EXPECT_TRUE(same_bits(run(sets, false), run(sets, true)));
+  const std::vector<double> scalar = run(sets, Isa::Scalar);
+  for (Isa lanes : {Isa::Avx2, Isa::Avx512})
+    if (lanes <= best_isa()) {
+      EXPECT_TRUE(same_bits(run(sets, lanes), scalar)) << isa_name(lanes);
+    }
 }
 
 TEST(Coloured, OneOrTwoThreadsGiveTheSameBits) {
   EXPECT_TRUE(same_bits(
-      run({"engine.reference.solve_order=coloured", "engine.reference.threads=1"}, false, 10),
-      run({"engine.reference.solve_order=coloured", "engine.reference.threads=2"}, false, 10)));
+      run({"engine.reference.solve_order=coloured", "engine.reference.threads=1"}, best_isa(), 10),
+      run({"engine.reference.solve_order=coloured", "engine.reference.threads=2"}, best_isa(), 10)));
 }
 
 TEST(Coloured, RerunsAreByteIdentical) {
   const std::vector<std::string> sets = {"engine.reference.solve_order=coloured"};
-  EXPECT_TRUE(same_bits(run(sets, false), run(sets, false)));
+  EXPECT_TRUE(same_bits(run(sets, best_isa()), run(sets, best_isa())));
 }
 
 // Both orders converge each step to the same fixed point (to the tolerance): over a
@@ -134,7 +141,7 @@ TEST(Coloured, OneOrTwoThreadsGiveTheSameBitsOverSeveralBlocks) {
 // packing 60 steps into the collapse (every regime present), impulses as the solve left
 // them and then perturbed (so that separation, stick and slip all project).
 TEST(Coloured, ResidualAvx2AndScalarGiveTheSameBits) {
-  if (best_isa() != Isa::Avx2) GTEST_SKIP() << "no AVX2 here";
+  if (best_isa() == Isa::Scalar) GTEST_SKIP() << "no AVX2 here";
   Simulation sim = make({"engine.reference.solve_order=coloured"});
   StepRecord rec;
   for (int k = 0; k < 60; ++k) ASSERT_TRUE(sim.advance(rec));

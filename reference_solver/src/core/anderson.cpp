@@ -87,7 +87,7 @@ void Anderson::step(Imp& c) {
     std::size_t a = blk * kBlock;
     const std::size_t e = std::min(nc, a + kBlock);
     if constexpr (std::is_same_v<Imp, ViewImpulses>) {
-      if (c.isa == Isa::Avx2) {  // whole lane blocks 4 slots at a time, the tail below
+      if (c.isa != Isa::Scalar) {  // whole lane blocks 4 slots at a time, the tail below
         const double *P[kMaxMemory], *Q[kMaxMemory];
         for (int q = 0; q < no; ++q) {
           P[q] = dF_.data() + others[q] * n2;
@@ -185,7 +185,7 @@ void Anderson::step(Imp& c) {
     x_[2 * a + 1] = c.rt(a);
   };
   if constexpr (std::is_same_v<Imp, ViewImpulses>) {
-    if (k && c.isa == Isa::Avx2) {
+    if (k && c.isa != Isa::Scalar) {
       const double* G[kMaxMemory];
       for (int p = 0; p < k; ++p) G[p] = dG_.data() + cols[p] * n2;
       c.each_block([&](std::size_t b0, std::size_t b1) {

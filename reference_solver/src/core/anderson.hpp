@@ -68,7 +68,7 @@ struct VectorImpulses {
 struct ViewImpulses {
   ContactView& v;
   ThreadTeam* team = nullptr;
-  Isa isa = Isa::Scalar;  // the lanes of the second pass (anderson_lanes_avx2)
+  Isa isa = Isa::Scalar;  // not Scalar: both passes in AVX2 lanes (anderson_avx2.cpp)
   std::size_t size() const { return v.slots; }
   // f(a) for every slot, in slot order per body: colour after colour, the team splitting
   // each colour (its slots share no body, so every body sees its updates in the order of

@@ -9,15 +9,22 @@
 namespace dem2d {
 
 Isa best_isa() {
-  static const Isa isa = __builtin_cpu_supports("avx2") ? Isa::Avx2 : Isa::Scalar;
+  static const Isa isa = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")
+                             ? Isa::Avx512
+                             : __builtin_cpu_supports("avx2") ? Isa::Avx2 : Isa::Scalar;
   return isa;
 }
 
-const char* isa_name(Isa i) { return i == Isa::Avx2 ? "avx2" : "scalar"; }
+const char* isa_name(Isa i) {
+  return i == Isa::Avx512 ? "avx512" : i == Isa::Avx2 ? "avx2" : "scalar";
+}
 
-// contact_kernel_avx2.cpp: lanes [begin, end) of one colour (a multiple of kLanes).
+// contact_kernel_avx2.cpp, contact_kernel_avx512.cpp: lanes [begin, end) of one colour (a
+// multiple of kLanes).
 void colour_avx2(ContactView& v, std::size_t begin, std::size_t end, bool sums, bool frozen,
                  double* gd, double* gr);
+void colour_avx512(ContactView& v, std::size_t begin, std::size_t end, bool sums, bool frozen,
+                   double* gd, double* gr);
 
 namespace {
 
@@ -122,7 +129,7 @@ void sweep_view(ContactView& v, bool sums, SweepSums& out, Isa isa, ThreadTeam* 
     gd.resize(groups);
     gr.resize(groups);
   }
-  auto colour = isa == Isa::Avx2 ? colour_avx2 : colour_scalar;
+  auto colour = isa == Isa::Avx512 ? colour_avx512 : isa == Isa::Avx2 ? colour_avx2 : colour_scalar;
   const int T = team ? team->size() : 1;
   double* pd = gd.data();  // the caller's thread_local buffers, shared with the team
   double* pr = gr.data();
@@ -178,7 +185,7 @@ void view_residual_sums_avx2(const ContactView& v, double rho, double& se, doubl
 double view_residual(const ContactView& v, double rho, double qnorm, Isa isa) {
   double se = 0, sc = 0, su = 0, sr = 0;
   std::size_t s = 0;
-  if (isa == Isa::Avx2) {
+  if (isa != Isa::Scalar) {
     view_residual_sums_avx2(v, rho, se, sc, su, sr);
     s = v.slots;
   }

@@ -1,10 +1,11 @@
-// The Gauss-Seidel sweep over a ContactView: each colour's contacts 4 at a time (AVX2 when
-// the processor has it, else the same arithmetic lane by lane), split between threads,
+// The Gauss-Seidel sweep over a ContactView: each colour's contacts 8 or 4 at a time
+// (AVX-512 or AVX2 when the processor has it, else the same arithmetic lane by lane),
+// split between threads,
 // then the overflow one by one. Per contact, the bipotential predictor-corrector with
 // `local_iterations` steps on its local Delassus block, then the impulse increment pushed
 // into its bodies (Jean & Moreau 1992, as gauss_seidel.cpp's sequential sweep).
 //
-// One result for every choice: the AVX2 and the scalar lanes perform the same IEEE
+// One result for every choice: the AVX-512, AVX2 and scalar lanes perform the same IEEE
 // operations in the same order (no FMA), contacts of a colour share no body they write,
 // and the convergence sums are added per group of 4 slots and then in slot order, so
 // the impulses and the sums do not depend on the instruction set or the thread count.
@@ -17,8 +18,9 @@
 
 namespace dem2d {
 
-enum class Isa { Scalar, Avx2 };
-Isa best_isa();               // AVX2 when this processor has it
+// Ordered by width: a cap on the lanes is a minimum of two values.
+enum class Isa { Scalar, Avx2, Avx512 };
+Isa best_isa();               // the widest lanes this processor has
 const char* isa_name(Isa i);
 
 class ThreadTeam;             // parallel.hpp

@@ -225,7 +225,7 @@ void Stepper::solve(StepInfo& info) {
   o.plateau_window = kinematic ? 0 : p_.jam_window;  // a stall without a jam: restart cold
   o.trace = std::getenv("DEM2D_TRACE") != nullptr;
   o.order = p_.order;
-  o.isa = p_.scalar ? Isa::Scalar : best_isa();
+  o.isa = std::min(p_.max_isa, best_isa());
   if (p_.order == SolveOrder::Coloured) {
     // 0 is one thread: two cost more than they give on the study's few hundred contacts
     // (a barrier per colour and sweep); 1.2x on 9e4 (schema, threads).

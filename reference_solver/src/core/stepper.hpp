@@ -30,7 +30,7 @@ struct StepParams {
   int threads = 1;      // coloured order: threads (0: as many as pay, see stepper.cpp)
   int newton_iterations = 0;  // the second stage's cap (0: Gauss-Seidel only)
   int pivot_contacts = 0;     // the third stage (Lemke) up to this many contacts (0: off)
-  bool scalar = false;  // coloured order: the scalar lanes even where AVX2 is there
+  Isa max_isa = Isa::Avx512;  // coloured order: the widest lanes (the processor's at most)
 };
 
 struct StepInfo {

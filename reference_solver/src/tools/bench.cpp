@@ -95,6 +95,7 @@ int bench_step_command(const std::vector<std::string>& a) {
   j["detect_ns_per_grain"] = done ? 1e9 * t_detect / (done * n) : 0.0;
   j["gs_ns_per_contact_iteration"] = contact_sweeps > 0 ? 1e9 * t_solve / contact_sweeps : 0.0;
   j["peak_rss_kb"] = peak_rss_kb();
+  j["lanes"] = isa_name(best_isa());
   std::cout << json_text(j) << "\n";
   return 0;
 }

@@ -168,6 +168,7 @@ struct Tally {
     tm["newton_seconds"] = newton_seconds;  // (before the nested object: tests mask timing)
     tm["pivoting_seconds"] = pivot_seconds;
     tm["solve_seconds_by_ending"] = bys;
+    tm["lanes"] = isa_name(best_isa());  // the coloured sweep's widest (results do not depend on it)
     return tm;
   }
 };
