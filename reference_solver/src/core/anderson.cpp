@@ -16,15 +16,16 @@ void Anderson::start(int m, const Imp& c, const double* wn) {
   if (!m_) return;
   const std::size_t nc = c.size();
   sw_.resize(nc);
-  x_.resize(2 * nc);
-  fprev_.resize(2 * nc);
-  gprev_.resize(2 * nc);
-  dF_.resize(static_cast<std::size_t>(m_) * 2 * nc);
-  dG_.resize(static_cast<std::size_t>(m_) * 2 * nc);
+  const std::size_t n2 = column_size(nc);
+  x_.resize(n2);
+  fprev_.resize(n2);
+  gprev_.resize(n2);
+  dF_.resize(static_cast<std::size_t>(m_) * n2);
+  dG_.resize(static_cast<std::size_t>(m_) * n2);
   for (std::size_t a = 0; a < nc; ++a) {
     sw_[a] = std::sqrt(wn[a]);
-    x_[2 * a] = c.rn(a);
-    x_[2 * a + 1] = c.rt(a);
+    x_[column_n(a)] = c.rn(a);
+    x_[column_n(a) + kLanes] = c.rt(a);
   }
 }
 
@@ -71,7 +72,7 @@ void AndersonSums::add(const AndersonSums& o, int n) {
 
 template <class Imp>
 void Anderson::step(Imp& c) {
-  const std::size_t nc = c.size(), n2 = 2 * nc;
+  const std::size_t nc = c.size(), n2 = column_size(nc);
   const int m = m_, h = head_;
   // Columns other than the one being written that hold a difference.
   int others[kMaxMemory], no = 0;
@@ -100,31 +101,32 @@ void Anderson::step(Imp& c) {
       }
     }
     for (; a < e; ++a) {
+      const std::size_t e = column_n(a), f = e + kLanes;  // the slot's n and t entries
       const double gn = c.rn(a), gt = c.rt(a), s = sw_[a];
-      const double fn = s * (gn - x_[2 * a]), ft = s * (gt - x_[2 * a + 1]);
+      const double fn = s * (gn - x_[e]), ft = s * (gt - x_[f]);
       S.fn2 += fn * fn + ft * ft;
       if (have_prev_) {
-        const double Fn = fn - fprev_[2 * a], Ft = ft - fprev_[2 * a + 1];
-        const double Gn = gn - gprev_[2 * a], Gt = gt - gprev_[2 * a + 1], w = s * s;
-        Fh[2 * a] = Fn;
-        Fh[2 * a + 1] = Ft;
-        Gh[2 * a] = Gn;
-        Gh[2 * a + 1] = Gt;
+        const double Fn = fn - fprev_[e], Ft = ft - fprev_[f];
+        const double Gn = gn - gprev_[e], Gt = gt - gprev_[f], w = s * s;
+        Fh[e] = Fn;
+        Fh[f] = Ft;
+        Gh[e] = Gn;
+        Gh[f] = Gt;
         S.self += Fn * Fn + Ft * Ft;
         S.gself += w * (Gn * Gn + Gt * Gt);
         S.rhs_new += Fn * fn + Ft * ft;
         for (int q = 0; q < no; ++q) {
-          const double* P = dF_.data() + others[q] * n2 + 2 * a;
-          const double* Q = dG_.data() + others[q] * n2 + 2 * a;
-          S.dots[q] += P[0] * Fn + P[1] * Ft;
-          S.gdots[q] += w * (Q[0] * Gn + Q[1] * Gt);
-          S.rhs[q] += P[0] * fn + P[1] * ft;
+          const double* P = dF_.data() + others[q] * n2;
+          const double* Q = dG_.data() + others[q] * n2;
+          S.dots[q] += P[e] * Fn + P[f] * Ft;
+          S.gdots[q] += w * (Q[e] * Gn + Q[f] * Gt);
+          S.rhs[q] += P[e] * fn + P[f] * ft;
         }
       }
-      fprev_[2 * a] = fn;
-      fprev_[2 * a + 1] = ft;
-      gprev_[2 * a] = gn;
-      gprev_[2 * a + 1] = gt;
+      fprev_[e] = fn;
+      fprev_[f] = ft;
+      gprev_[e] = gn;
+      gprev_[f] = gt;
     }
   });
   Sums t = blocks_[0];
@@ -169,20 +171,21 @@ void Anderson::step(Imp& c) {
   // (per slot: split between the team by the adapter, Imp::each; the coloured view's
   // lane blocks 4 slots at a time with AVX2, the same bits).
   auto one = [&](std::size_t a) {
+    const std::size_t e = column_n(a), f = e + kLanes;
     const double gn = c.rn(a), gt = c.rt(a);
     double xn = gn, xt = gt;
     for (int p = 0; p < k; ++p) {
-      const double* G = dG_.data() + cols[p] * n2 + 2 * a;
-      xn -= gam[p] * G[0];
-      xt -= gam[p] * G[1];
+      const double* G = dG_.data() + cols[p] * n2;
+      xn -= gam[p] * G[e];
+      xt -= gam[p] * G[f];
     }
     if (k) {
       double pn, pt;
       project_cone(xn, xt, c.friction(a), pn, pt);
       if (pn != gn || pt != gt) c.set(a, pn, pt);
     }
-    x_[2 * a] = c.rn(a);
-    x_[2 * a + 1] = c.rt(a);
+    x_[e] = c.rn(a);
+    x_[f] = c.rt(a);
   };
   if constexpr (std::is_same_v<Imp, ViewImpulses>) {
     if (k && c.isa != Isa::Scalar) {

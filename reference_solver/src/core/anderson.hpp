@@ -130,6 +130,14 @@ struct ViewImpulses {
   }
 };
 
+// Anderson's columns (iterates, residuals, differences) hold a slot's two components
+// kLanes entries apart, in blocks of kLanes slots [n0 n1 n2 n3 t0 t1 t2 t3]: the view's lane
+// layout, so that the AVX2 passes load a block's components without shuffles.
+inline std::size_t column_n(std::size_t a) { return 2 * (a - a % kLanes) + a % kLanes; }
+inline std::size_t column_size(std::size_t slots) {
+  return 2 * kLanes * ((slots + kLanes - 1) / kLanes);
+}
+
 // Pass 1's dot products over one block of slots (Anderson::kBlock).
 struct AndersonSums {
   static constexpr int kMax = 16;  // Anderson::kMaxMemory
@@ -147,8 +155,8 @@ void anderson_first_avx2(const ContactView& v, std::size_t a0, std::size_t a1,
                          const double* const* Q, AndersonSums& S);
 
 // Anderson's second pass on the view's lane blocks [b0, b1) (anderson_avx2.cpp): with k
-// columns dG[p] (2 per slot) and weights gamma, the scalar pass's operations, 4 slots at a
-// time; x (2 per slot) receives the new iterate.
+// columns dG[p] and weights gamma, the scalar pass's operations, 4 slots at a
+// time; x (a column) receives the new iterate.
 void anderson_lanes_avx2(ContactView& v, std::size_t b0, std::size_t b1, int k,
                          const double* const* dG, const double* gamma, double* x);
 
@@ -177,9 +185,9 @@ class Anderson {
   bool have_prev_ = false;
   double fnorm_prev_ = 0;
   std::vector<double> sw_;           // sqrt(W_nn) per contact
-  std::vector<double> x_;            // 2 per contact: the iterate the sweep started from
+  std::vector<double> x_;            // the iterate the sweep started from (column_n)
   std::vector<double> fprev_, gprev_;
-  std::vector<double> dF_, dG_;      // m columns of 2 per contact
+  std::vector<double> dF_, dG_;      // m columns (column_size each)
   using Sums = AndersonSums;
   std::vector<Sums> blocks_;
   double gram_[kMaxMemory * kMaxMemory] = {};   // <dF_p, dF_q>

@@ -7,23 +7,24 @@
 // that does not change writes nothing: the same bits.
 #include <immintrin.h>
 
+#include <array>
+#include <utility>
+
 #include "anderson.hpp"
 #include "lanes_avx2.hpp"
 
 namespace dem2d {
 
 namespace {
-// [n0 t0 n1 t1], [n2 t2 n3 t3] -> [n0 n1 n2 n3], [t0 t1 t2 t3] and back.
+// A block's components in Anderson's columns (anderson.hpp column_n): n, then t.
 __attribute__((target("avx2"), always_inline)) inline void split(const double* p, __m256d& n,
                                                                  __m256d& t) {
-  const __m256d a = _mm256_loadu_pd(p), b = _mm256_loadu_pd(p + 4);
-  n = _mm256_permute4x64_pd(_mm256_unpacklo_pd(a, b), 0xD8);
-  t = _mm256_permute4x64_pd(_mm256_unpackhi_pd(a, b), 0xD8);
+  n = _mm256_loadu_pd(p);
+  t = _mm256_loadu_pd(p + kLanes);
 }
 __attribute__((target("avx2"), always_inline)) inline void join(__m256d n, __m256d t, double* p) {
-  const __m256d lo = _mm256_unpacklo_pd(n, t), hi = _mm256_unpackhi_pd(n, t);
-  _mm256_storeu_pd(p, _mm256_permute2f128_pd(lo, hi, 0x20));
-  _mm256_storeu_pd(p + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
+  _mm256_storeu_pd(p, n);
+  _mm256_storeu_pd(p + kLanes, t);
 }
 
 // Bit l of `bits` -> lane l all ones.
@@ -55,11 +56,33 @@ __attribute__((target("avx2"), always_inline)) inline void move(char* vb, const 
 
 }  // namespace
 
-__attribute__((target("avx2"))) void anderson_first_avx2(
+namespace {
+// acc += S0, += S1, += S2, += S3 lane by lane, where S_l holds slot l's term of the four
+// sums a, b, c, d: each lane of acc is one sum added slot by slot in slot order (what
+// add_in_slot_order does for one sum), four sums at a time and in registers.
+__attribute__((target("avx2"), always_inline)) inline void add4_in_slot_order(
+    __m256d& acc, __m256d a, __m256d b, __m256d c, __m256d d) {
+  const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
+  const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
+  acc = _mm256_add_pd(acc, _mm256_permute2f128_pd(t0, t2, 0x20));
+  acc = _mm256_add_pd(acc, _mm256_permute2f128_pd(t1, t3, 0x20));
+  acc = _mm256_add_pd(acc, _mm256_permute2f128_pd(t0, t2, 0x31));
+  acc = _mm256_add_pd(acc, _mm256_permute2f128_pd(t1, t3, 0x31));
+}
+
+// Pass 1 with NO other columns known at compile time (their accumulators then stay in
+// registers): [fn2 self gself rhs_new] in one register, [dots gdots rhs 0] of column q in
+// another. Without a previous residual only fn2 is summed (add_in_slot_order).
+template <int NO>
+__attribute__((target("avx2"))) void first_pass(
     const ContactView& v, std::size_t a0, std::size_t a1, const double* sw, const double* x,
-    double* fprev, double* gprev, double* Fh, double* Gh, bool prev, int no,
-    const double* const* P, const double* const* Q, AndersonSums& S) {
-  AndersonSums t = S;  // in locals: the stores below cannot alias them
+    double* fprev, double* gprev, double* Fh, double* Gh, bool prev, const double* const* P,
+    const double* const* Q, AndersonSums& S) {
+  const __m256d zero = _mm256_setzero_pd();
+  __m256d own = _mm256_setr_pd(S.fn2, S.self, S.gself, S.rhs_new);
+  __m256d col[NO > 0 ? NO : 1];
+  for (int q = 0; q < NO; ++q) col[q] = _mm256_setr_pd(S.dots[q], S.gdots[q], S.rhs[q], 0.0);
+  double fn2 = S.fn2;
   for (std::size_t a = a0; a < a1; a += kLanes) {
     const LaneBlock& B = v.blk[a / kLanes];
     const std::size_t e = 2 * a;
@@ -68,7 +91,7 @@ __attribute__((target("avx2"))) void anderson_first_avx2(
     split(x + e, xn, xt);
     const __m256d fn = _mm256_mul_pd(s, _mm256_sub_pd(gn, xn));
     const __m256d ft = _mm256_mul_pd(s, _mm256_sub_pd(gt, xt));
-    add_in_slot_order(t.fn2, _mm256_add_pd(_mm256_mul_pd(fn, fn), _mm256_mul_pd(ft, ft)));
+    const __m256d f2 = _mm256_add_pd(_mm256_mul_pd(fn, fn), _mm256_mul_pd(ft, ft));
     if (prev) {
       __m256d pn, pt, qn, qt;
       split(fprev + e, pn, pt);
@@ -77,22 +100,54 @@ __attribute__((target("avx2"))) void anderson_first_avx2(
       const __m256d Gn = _mm256_sub_pd(gn, qn), Gt = _mm256_sub_pd(gt, qt), w = _mm256_mul_pd(s, s);
       join(Fn, Ft, Fh + e);
       join(Gn, Gt, Gh + e);
-      add_in_slot_order(t.self, _mm256_add_pd(_mm256_mul_pd(Fn, Fn), _mm256_mul_pd(Ft, Ft)));
-      add_in_slot_order(t.gself, _mm256_mul_pd(w, _mm256_add_pd(_mm256_mul_pd(Gn, Gn), _mm256_mul_pd(Gt, Gt))));
-      add_in_slot_order(t.rhs_new, _mm256_add_pd(_mm256_mul_pd(Fn, fn), _mm256_mul_pd(Ft, ft)));
-      for (int q = 0; q < no; ++q) {
+      add4_in_slot_order(own, f2, _mm256_add_pd(_mm256_mul_pd(Fn, Fn), _mm256_mul_pd(Ft, Ft)),
+                         _mm256_mul_pd(w, _mm256_add_pd(_mm256_mul_pd(Gn, Gn), _mm256_mul_pd(Gt, Gt))),
+                         _mm256_add_pd(_mm256_mul_pd(Fn, fn), _mm256_mul_pd(Ft, ft)));
+      for (int q = 0; q < NO; ++q) {
         __m256d p0, p1, g0, g1;
         split(P[q] + e, p0, p1);
         split(Q[q] + e, g0, g1);
-        add_in_slot_order(t.dots[q], _mm256_add_pd(_mm256_mul_pd(p0, Fn), _mm256_mul_pd(p1, Ft)));
-        add_in_slot_order(t.gdots[q], _mm256_mul_pd(w, _mm256_add_pd(_mm256_mul_pd(g0, Gn), _mm256_mul_pd(g1, Gt))));
-        add_in_slot_order(t.rhs[q], _mm256_add_pd(_mm256_mul_pd(p0, fn), _mm256_mul_pd(p1, ft)));
+        add4_in_slot_order(col[q], _mm256_add_pd(_mm256_mul_pd(p0, Fn), _mm256_mul_pd(p1, Ft)),
+                           _mm256_mul_pd(w, _mm256_add_pd(_mm256_mul_pd(g0, Gn), _mm256_mul_pd(g1, Gt))),
+                           _mm256_add_pd(_mm256_mul_pd(p0, fn), _mm256_mul_pd(p1, ft)), zero);
       }
+    } else {
+      add_in_slot_order(fn2, f2);
     }
     join(fn, ft, fprev + e);
     join(gn, gt, gprev + e);
   }
-  S = t;
+  alignas(32) double o[4];
+  _mm256_store_pd(o, own);
+  if (prev) {
+    S.fn2 = o[0];
+    S.self = o[1];
+    S.gself = o[2];
+    S.rhs_new = o[3];
+    for (int q = 0; q < NO; ++q) {
+      _mm256_store_pd(o, col[q]);
+      S.dots[q] = o[0];
+      S.gdots[q] = o[1];
+      S.rhs[q] = o[2];
+    }
+  } else {
+    S.fn2 = fn2;
+  }
+}
+
+template <std::size_t... N>
+constexpr auto first_passes(std::index_sequence<N...>) {
+  using F = decltype(&first_pass<0>);
+  return std::array<F, sizeof...(N)>{&first_pass<static_cast<int>(N)>...};
+}
+}  // namespace
+
+void anderson_first_avx2(const ContactView& v, std::size_t a0, std::size_t a1, const double* sw,
+                         const double* x, double* fprev, double* gprev, double* Fh, double* Gh,
+                         bool prev, int no, const double* const* P, const double* const* Q,
+                         AndersonSums& S) {
+  static constexpr auto pass = first_passes(std::make_index_sequence<AndersonSums::kMax>{});
+  pass[no](v, a0, a1, sw, x, fprev, gprev, Fh, Gh, prev, P, Q, S);
 }
 
 __attribute__((target("avx2"))) void anderson_lanes_avx2(ContactView& v, std::size_t b0,
