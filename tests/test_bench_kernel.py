@@ -24,4 +24,5 @@ def test_kernel_rows_and_the_memory_only_lattice(tmp_path, monkeypatch):
     # a lattice of ~100 discs in rows: about 3 contacts per grain, all closed
     assert 2.0 < mem["contacts"].iloc[0] / mem["grains"].iloc[0] < 3.1
     assert (df["bytes_per_grain"] > 0).all() and (df["ns_per_contact_sweep"] > 0).all()
+    assert set(df["lanes"]) <= {"avx512", "avx2", "scalar"} and df["lanes"].nunique() == 1
     assert set(res["thread_speedup"]) == {str(int(df["grains"].max()))}

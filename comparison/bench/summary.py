@@ -54,7 +54,7 @@ def build(results, machine, mode):
     if kn:
         s["kernel"] = {"thread_speedup": kn.get("thread_speedup"),
                        "rows": [_pick(r, ("grains", "contacts", "variant", "ns_per_contact_sweep",
-                                          "bytes_per_grain")) for r in kn["rows"]]}
+                                          "bytes_per_grain", "lanes")) for r in kn["rows"]]}
     sc = results.get("scaling")
     if sc:
         s["scaling"] = {"fits": sc["fits"],
