@@ -122,7 +122,9 @@ def plan(mode):
             mode="quick",
             targets_repeats=1,
             truth_tols=(1e-5,),
-            ref_dt=(1e-5, 2.5e-6, 6.25e-7),
+            # 1.25e-6 between the factor-4 steps: without it the front jumped from 4.1 % to
+            # 0.97 % error (pressure twin) and read 9.3x where 1.25e-6 gives 2.3 % at 0.52 s
+            ref_dt=(1e-5, 2.5e-6, 1.25e-6, 6.25e-7),
             ref_tol=(1e-5,),
             ref_gamma=(0.5,),
             yade_laws=("viscoelastic",),
