@@ -98,7 +98,7 @@ TEST(NaturalMap, JacobianMatchesFiniteDifferences) {
     for (auto& pr : pairs) {
       const double ang = M_PI * U(gen);
       cs.push_back(Contact{pr[0], pr[1], std::cos(ang), std::sin(ang), 0.5 + 0.3 * U(gen),
-                           pr[1] == 3 ? 0.0 : 0.5 + 0.3 * U(gen), 0, 0, 0, 0});
+                           pr[1] == 3 ? 0.0 : 0.5 + 0.3 * U(gen), 0, 0, 0, 0, 0});
     }
     const SparseRows W = delassus(cs, b.data(), b.size());
     const Eigen::MatrixXd Wd(W);
