@@ -1,11 +1,11 @@
 // The step's contacts as the Gauss-Seidel kernel reads them, in solve order. Contacts are
 // coloured so that no two contacts of a colour share a dynamic body (Box2D v3's
 // constraint_graph.c is the model): a colour's contacts are independent, so they are
-// solved 4 at a time (AVX2 lanes of doubles) or split between threads, and the result
-// does not depend on how. Each colour is padded to a multiple of 4 lanes with inert
-// contacts on a dummy body; contacts that find no colour (and every contact of a dynamic
-// piston, which touches many) form the overflow, solved one by one at the end of each
-// sweep. Storage is blocks of 4 contacts, each field 4 wide (Box2D's
+// solved 4 at a time (AVX2 lanes of doubles; two blocks, 8, with AVX-512) or split between
+// threads, and the result does not depend on how. Each colour is padded to a multiple of 4
+// lanes with inert contacts on a dummy body; contacts that find no colour (and every
+// contact of a dynamic piston, which touches many) form the overflow, solved one by one at
+// the end of each sweep. Storage is blocks of 4 contacts, each field 4 wide (Box2D's
 // b2ContactConstraintSIMD): one pointer reaches a group's every field. Body velocities sit
 // in 32-byte records (one AVX2 register each).
 // A fixed wall (no inverse mass) keeps its velocity through the solve: it is folded into
