@@ -80,8 +80,11 @@ def test_a_second_run_into_the_same_folder_is_refused(engine, tmp_path):
     finally:
         first.send_signal(signal.SIGINT)
         first.wait(60)
-    assert first.returncode == 130
-    assert status(tmp_path / "r.partial")["status"] == "interrupted"
+    err = first.stderr.read()
+    assert first.returncode == 130, err
+    meta = status(tmp_path / "r.partial")
+    # (once in CI, 2026-12-21: status "failed" with exit 130; the message says why next time)
+    assert meta["status"] == "interrupted", (meta.get("message"), err)
     assert not out.exists()
 
 
