@@ -17,10 +17,18 @@ import os
 import signal
 import sys
 
+
+def _before_main(signum, frame):
+    # Until main() installs the run's handlers (comparison.runio.interrupt), nothing is
+    # written: exit at once. A KeyboardInterrupt here would be raised in this module's
+    # top-level lines, outside any handler, and Python would die by the signal (-2), not 130.
+    os.write(2, b"run_scene.py: interrupted by SIGINT before the run started\n")
+    os._exit(130)
+
+
 # First of all: Python keeps an inherited SIG_IGN (a background job of a script), and a
-# run must stop on SIGINT from its first line, as dem2d does (comparison.runio.interrupt);
-# every import after this one is inside the __main__ block's handler.
-signal.signal(signal.SIGINT, signal.default_int_handler)
+# run must stop on SIGINT from its first line, as dem2d does.
+signal.signal(signal.SIGINT, _before_main)
 
 REPO = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))
 if REPO not in sys.path:
