@@ -38,19 +38,12 @@ __attribute__((target("avx2"), always_inline)) inline __m256d lanes(unsigned bit
 __attribute__((target("avx2"), always_inline)) inline void move(char* vb, const std::int32_t* o,
                                                                 __m256d m, __m256d dx, __m256d dy,
                                                                 __m256d dw, bool add) {
-  auto P = [vb](std::int32_t off) { return reinterpret_cast<double*>(vb + off); };
-  __m256d vx, vy, w, r0, r1, r2, r3;
-  transpose(_mm256_loadu_pd(P(o[0])), _mm256_loadu_pd(P(o[1])), _mm256_loadu_pd(P(o[2])),
-            _mm256_loadu_pd(P(o[3])), vx, vy, w);
+  __m256d vx, vy, w;
+  load_rows(vb, o, vx, vy, w);
   const __m256d nx = add ? _mm256_add_pd(vx, dx) : _mm256_sub_pd(vx, dx);
   const __m256d ny = add ? _mm256_add_pd(vy, dy) : _mm256_sub_pd(vy, dy);
-  untranspose(_mm256_blendv_pd(vx, nx, m), _mm256_blendv_pd(vy, ny, m),
-              _mm256_blendv_pd(w, _mm256_sub_pd(w, dw), m), r0, r1, r2, r3);
-  const int bits = _mm256_movemask_pd(m);
-  if (bits & 1) _mm256_storeu_pd(P(o[0]), r0);
-  if (bits & 2) _mm256_storeu_pd(P(o[1]), r1);
-  if (bits & 4) _mm256_storeu_pd(P(o[2]), r2);
-  if (bits & 8) _mm256_storeu_pd(P(o[3]), r3);
+  store_rows(vb, o, static_cast<unsigned>(_mm256_movemask_pd(m)), _mm256_blendv_pd(vx, nx, m),
+             _mm256_blendv_pd(vy, ny, m), _mm256_blendv_pd(w, _mm256_sub_pd(w, dw), m));
 }
 
 

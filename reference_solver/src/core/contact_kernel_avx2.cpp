@@ -23,12 +23,9 @@ struct alignas(32) Parked {
 __attribute__((target("avx2"), always_inline)) inline void gather(
     const char* __restrict vb, const LaneBlock& B, Parked& p, __m256d& un, __m256d& ut) {
   const __m256d sign = _mm256_set1_pd(-0.0);
-  auto P = [vb](std::int32_t o) { return reinterpret_cast<const double*>(vb + o); };
   __m256d vix, viy, wi, vjx, vjy, wj;
-  transpose(_mm256_loadu_pd(P(B.oi[0])), _mm256_loadu_pd(P(B.oi[1])),
-            _mm256_loadu_pd(P(B.oi[2])), _mm256_loadu_pd(P(B.oi[3])), vix, viy, wi);
-  transpose(_mm256_loadu_pd(P(B.oj[0])), _mm256_loadu_pd(P(B.oj[1])),
-            _mm256_loadu_pd(P(B.oj[2])), _mm256_loadu_pd(P(B.oj[3])), vjx, vjy, wj);
+  load_rows(vb, B.oi, vix, viy, wi);
+  load_rows(vb, B.oj, vjx, vjy, wj);
   const __m256d nx = _mm256_load_pd(B.nx), ny = _mm256_load_pd(B.ny);
   const __m256d dvx = _mm256_sub_pd(vjx, vix), dvy = _mm256_sub_pd(vjy, viy);
   const __m256d tx = _mm256_xor_pd(ny, sign);
@@ -69,7 +66,6 @@ __attribute__((target("avx2"), always_inline)) inline void local_step(
 __attribute__((target("avx2"), always_inline)) inline void scatter(
     char* __restrict vb, LaneBlock& B, const Parked& p, __m256d rn, __m256d rt, bool sums,
     double* gd, double* gr) {
-  auto P = [vb](std::int32_t o) { return reinterpret_cast<double*>(vb + o); };
   const __m256d dn = _mm256_sub_pd(rn, _mm256_load_pd(B.rn));
   const __m256d dt = _mm256_sub_pd(rt, _mm256_load_pd(B.rt));
   if (sums) {
@@ -85,37 +81,16 @@ __attribute__((target("avx2"), always_inline)) inline void scatter(
   const __m256d px = _mm256_sub_pd(_mm256_mul_pd(dn, nx), _mm256_mul_pd(dt, ny));
   const __m256d py = _mm256_add_pd(_mm256_mul_pd(dn, ny), _mm256_mul_pd(dt, nx));
   const unsigned w = B.writes;
-  __m256d r0, r1, r2, r3;
   if (w & 0xf0) {
     const __m256d mj = _mm256_load_pd(B.imj);
-    untranspose(_mm256_add_pd(p.vjx, _mm256_mul_pd(mj, px)), _mm256_add_pd(p.vjy, _mm256_mul_pd(mj, py)),
-                _mm256_sub_pd(p.wj, _mm256_mul_pd(_mm256_load_pd(B.iIj), dt)), r0, r1, r2, r3);
-    if ((w & 0xf0) == 0xf0) {
-      _mm256_storeu_pd(P(B.oj[0]), r0);
-      _mm256_storeu_pd(P(B.oj[1]), r1);
-      _mm256_storeu_pd(P(B.oj[2]), r2);
-      _mm256_storeu_pd(P(B.oj[3]), r3);
-    } else {
-      if (w & 0x10) _mm256_storeu_pd(P(B.oj[0]), r0);
-      if (w & 0x20) _mm256_storeu_pd(P(B.oj[1]), r1);
-      if (w & 0x40) _mm256_storeu_pd(P(B.oj[2]), r2);
-      if (w & 0x80) _mm256_storeu_pd(P(B.oj[3]), r3);
-    }
+    store_rows(vb, B.oj, w >> 4, _mm256_add_pd(p.vjx, _mm256_mul_pd(mj, px)),
+               _mm256_add_pd(p.vjy, _mm256_mul_pd(mj, py)),
+               _mm256_sub_pd(p.wj, _mm256_mul_pd(_mm256_load_pd(B.iIj), dt)));
   }
   const __m256d mi = _mm256_load_pd(B.imi);
-  untranspose(_mm256_sub_pd(p.vix, _mm256_mul_pd(mi, px)), _mm256_sub_pd(p.viy, _mm256_mul_pd(mi, py)),
-              _mm256_sub_pd(p.wi, _mm256_mul_pd(_mm256_load_pd(B.iIi), dt)), r0, r1, r2, r3);
-  if ((w & 0x0f) == 0x0f) {
-    _mm256_storeu_pd(P(B.oi[0]), r0);
-    _mm256_storeu_pd(P(B.oi[1]), r1);
-    _mm256_storeu_pd(P(B.oi[2]), r2);
-    _mm256_storeu_pd(P(B.oi[3]), r3);
-  } else {
-    if (w & 0x1) _mm256_storeu_pd(P(B.oi[0]), r0);
-    if (w & 0x2) _mm256_storeu_pd(P(B.oi[1]), r1);
-    if (w & 0x4) _mm256_storeu_pd(P(B.oi[2]), r2);
-    if (w & 0x8) _mm256_storeu_pd(P(B.oi[3]), r3);
-  }
+  store_rows(vb, B.oi, w & 0xf, _mm256_sub_pd(p.vix, _mm256_mul_pd(mi, px)),
+             _mm256_sub_pd(p.viy, _mm256_mul_pd(mi, py)),
+             _mm256_sub_pd(p.wi, _mm256_mul_pd(_mm256_load_pd(B.iIi), dt)));
 }
 }  // namespace
 

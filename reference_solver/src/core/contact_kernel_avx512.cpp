@@ -34,25 +34,6 @@ DEM2D_AVX512 __m512d both(__m256d a, __m256d b) {
 DEM2D_AVX512 __m256d lo(__m512d x) { return _mm512_castpd512_pd256(x); }
 DEM2D_AVX512 __m256d hi(__m512d x) { return _mm512_extractf64x4_pd(x, 1); }
 
-// The 4 body rows at byte offsets o, transposed (lanes_avx2.hpp).
-DEM2D_AVX512 void rows(const char* vb, const std::int32_t* o, __m256d& x, __m256d& y, __m256d& w) {
-  auto P = [vb](std::int32_t off) { return reinterpret_cast<const double*>(vb + off); };
-  transpose(_mm256_loadu_pd(P(o[0])), _mm256_loadu_pd(P(o[1])), _mm256_loadu_pd(P(o[2])),
-            _mm256_loadu_pd(P(o[3])), x, y, w);
-}
-
-// Rows back to the bodies at o, those whose bit is in `w` (4 bits).
-DEM2D_AVX512 void store_rows(char* vb, const std::int32_t* o, unsigned w, __m256d x, __m256d y,
-                             __m256d r) {
-  auto P = [vb](std::int32_t off) { return reinterpret_cast<double*>(vb + off); };
-  __m256d r0, r1, r2, r3;
-  untranspose(x, y, r, r0, r1, r2, r3);
-  if (w & 1) _mm256_storeu_pd(P(o[0]), r0);
-  if (w & 2) _mm256_storeu_pd(P(o[1]), r1);
-  if (w & 4) _mm256_storeu_pd(P(o[2]), r2);
-  if (w & 8) _mm256_storeu_pd(P(o[3]), r3);
-}
-
 // The 8 lanes' constant fields, read once per sweep of the pair.
 struct Fields {
   __m512d wn, wt, rn0, rt0, mu, g, inv, sfix;
@@ -66,11 +47,11 @@ DEM2D_AVX512 void gather(const char* vb, const LaneBlock& A, const LaneBlock& B,
                          __m512d& un, __m512d& ut) {
   const __m512d sign = _mm512_set1_pd(-0.0);
   __m256d ax, ay, aw, bx, by, bw;
-  rows(vb, A.oi, ax, ay, aw);
-  rows(vb, B.oi, bx, by, bw);
+  load_rows(vb, A.oi, ax, ay, aw);
+  load_rows(vb, B.oi, bx, by, bw);
   const __m512d vix = both(ax, bx), viy = both(ay, by), wi = both(aw, bw);
-  rows(vb, A.oj, ax, ay, aw);
-  rows(vb, B.oj, bx, by, bw);
+  load_rows(vb, A.oj, ax, ay, aw);
+  load_rows(vb, B.oj, bx, by, bw);
   const __m512d vjx = both(ax, bx), vjy = both(ay, by), wj = both(aw, bw);
   const __m512d nx = both(A.nx, B.nx), ny = both(A.ny, B.ny);
   const __m512d dvx = _mm512_sub_pd(vjx, vix), dvy = _mm512_sub_pd(vjy, viy);

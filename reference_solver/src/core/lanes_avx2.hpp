@@ -6,6 +6,8 @@
 #pragma once
 #include <immintrin.h>
 
+#include <cstdint>
+
 namespace dem2d {
 __attribute__((target("avx2"), always_inline)) inline void transpose(__m256d r0, __m256d r1, __m256d r2,
                                                       __m256d r3, __m256d& vx, __m256d& vy,
@@ -27,6 +29,30 @@ __attribute__((target("avx2"), always_inline)) inline void untranspose(__m256d v
   r1 = _mm256_unpackhi_pd(t0, t1);
   r2 = _mm256_unpacklo_pd(t2, t3);
   r3 = _mm256_unpackhi_pd(t2, t3);
+}
+
+// The 4 body records at byte offsets o of vb, transposed into lanes.
+__attribute__((target("avx2"), always_inline)) inline void load_rows(const char* vb,
+                                                                     const std::int32_t* o,
+                                                                     __m256d& vx, __m256d& vy,
+                                                                     __m256d& w) {
+  auto P = [vb](std::int32_t off) { return reinterpret_cast<const double*>(vb + off); };
+  transpose(_mm256_loadu_pd(P(o[0])), _mm256_loadu_pd(P(o[1])), _mm256_loadu_pd(P(o[2])),
+            _mm256_loadu_pd(P(o[3])), vx, vy, w);
+}
+
+// The lanes back into the records at o, those whose bit is set in `bits` (4 bits).
+__attribute__((target("avx2"), always_inline)) inline void store_rows(char* vb,
+                                                                      const std::int32_t* o,
+                                                                      unsigned bits, __m256d vx,
+                                                                      __m256d vy, __m256d w) {
+  auto P = [vb](std::int32_t off) { return reinterpret_cast<double*>(vb + off); };
+  __m256d r0, r1, r2, r3;
+  untranspose(vx, vy, w, r0, r1, r2, r3);
+  if (bits & 1) _mm256_storeu_pd(P(o[0]), r0);
+  if (bits & 2) _mm256_storeu_pd(P(o[1]), r1);
+  if (bits & 4) _mm256_storeu_pd(P(o[2]), r2);
+  if (bits & 8) _mm256_storeu_pd(P(o[3]), r3);
 }
 
 // acc += t[0], += t[1], += t[2], += t[3]: a sum over 4 slots in the scalar loop's order.
