@@ -89,13 +89,23 @@ class StepSolver {
     // SuiteSparse's KLU (BTF, AMD, partial pivoting): the same iterates as Eigen's
     // SparseLU with COLAMD on the dumped steps of a 40-disc run after fragmentation
     // (about 470 contacts), in 0.55x its time (reference_solver/README.md).
-    lu_.compute(J);
+    // KLU's analysis (BTF, AMD ordering) reads the pattern only: while the regimes, and so
+    // the pattern, stay as at the last iteration it is kept and only the values refactored.
+    if (same_pattern(J)) {
+      lu_.factorize(J);
+      ++reused_;
+    } else {
+      lu_.compute(J);
+      outer_.assign(J.outerIndexPtr(), J.outerIndexPtr() + J.outerSize() + 1);
+      inner_.assign(J.innerIndexPtr(), J.innerIndexPtr() + J.nonZeros());
+    }
     if (lu_.info() != Eigen::Success) return false;
     const Eigen::VectorXd x = lu_.solve(Eigen::Map<const Eigen::VectorXd>(rhs_.data(), 2 * na));
     for (int a = 0; a < m; ++a)
       if (idx_[a] >= 0) d[2 * a] = x[2 * idx_[a]], d[2 * a + 1] = x[2 * idx_[a] + 1];
     return finite(d);
   }
+  int reused() const { return reused_; }
   int active() const {
     int n = 0;
     for (int i : idx_) n += i >= 0;
@@ -107,6 +117,16 @@ class StepSolver {
   std::vector<double> rhs_;
   std::vector<Eigen::Triplet<double>> trip_;
   Eigen::KLU<ColMatrix> lu_;
+  std::vector<int> outer_, inner_;  // the pattern lu_ was analysed for
+  int reused_ = 0;
+
+  bool same_pattern(const ColMatrix& J) const {
+    return !outer_.empty() && lu_.info() == Eigen::Success &&
+           outer_.size() == static_cast<std::size_t>(J.outerSize()) + 1 &&
+           inner_.size() == static_cast<std::size_t>(J.nonZeros()) &&
+           std::equal(outer_.begin(), outer_.end(), J.outerIndexPtr()) &&
+           std::equal(inner_.begin(), inner_.end(), J.innerIndexPtr());
+  }
 };
 
 }  // namespace
@@ -183,8 +203,8 @@ NewtonResult newton_iterate(const FcSystem& s, std::vector<double>& r, const New
       double r2 = 0;
       for (double x : r) r2 += x * x;
       std::fprintf(stderr,
-                   "newton %d active %d eps %.2e step %.3g%s merit %.6e residual %.3e |r| %.6e\n",
-                   it, step.active(), eps, accepted ? t : 0.0, solved ? "" : " (singular)", theta,
+                   "newton %d active %d reused %d eps %.2e step %.3g%s merit %.6e residual %.3e |r| %.6e\n",
+                   it, step.active(), step.reused(), eps, accepted ? t : 0.0, solved ? "" : " (singular)", theta,
                    rres, std::sqrt(r2));
     }
     if (!std::isfinite(rres) || !std::isfinite(theta) || !finite(r)) break;  // best restored
