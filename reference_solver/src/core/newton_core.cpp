@@ -57,35 +57,8 @@ class StepSolver {
     for (int a = 0; a < m; ++a)
       if (idx_[a] < 0) d[2 * a] = -r[2 * a], d[2 * a + 1] = -r[2 * a + 1];
     if (na == 0) return true;
-    trip_.clear();
     rhs_.assign(2 * na, 0.0);
-    for (int a = 0; a < m; ++a) {
-      const int ka = idx_[a];
-      if (ka < 0) continue;
-      const NaturalMapRow& row = rows[a];
-      for (int p = 0; p < 2; ++p) {
-        rhs_[2 * ka + p] = -row.phi[p];
-        for (int c = 0; c < 2; ++c) {
-          const double v = row.A[2 * p + c] + eps * wnn[a] * row.B[2 * p + c];
-          if (v != 0) trip_.emplace_back(2 * ka + p, 2 * ka + c, v);
-        }
-      }
-      // (B W)_ab: row q of W's block row a contributes B[p][q] W(2a+q, j).
-      for (int q = 0; q < 2; ++q)
-        for (RowIter e(s.W, 2 * a + q); e; ++e) {
-          const int j = static_cast<int>(e.col()), kb = idx_[j / 2];
-          for (int p = 0; p < 2; ++p) {
-            const double bv = row.B[2 * p + q];
-            if (bv == 0) continue;
-            if (kb >= 0)
-              trip_.emplace_back(2 * ka + p, 2 * kb + j % 2, bv * e.value());
-            else
-              rhs_[2 * ka + p] -= bv * e.value() * d[j];  // separated: d_j = -r_j
-          }
-        }
-    }
-    ColMatrix J(2 * na, 2 * na);
-    J.setFromTriplets(trip_.begin(), trip_.end());
+    assemble(s, rows, wnn, eps, na, d);
     // SuiteSparse's KLU (BTF, AMD, partial pivoting): the same iterates as Eigen's
     // SparseLU with COLAMD on the dumped steps of a 40-disc run after fragmentation
     // (about 470 contacts), in 0.55x its time (reference_solver/README.md).
@@ -115,10 +88,75 @@ class StepSolver {
  private:
   std::vector<int> idx_;
   std::vector<double> rhs_;
-  std::vector<Eigen::Triplet<double>> trip_;
+  std::vector<int> row_start_, col_, mark_, next_;  // J by rows, while it is assembled
+  std::vector<double> val_;
+  ColMatrix J;
   Eigen::KLU<ColMatrix> lu_;
   std::vector<int> outer_, inner_;  // the pattern lu_ was analysed for
   int reused_ = 0;
+
+  // J and rhs_ by rows of J: row 2 ka + p sums its terms in the order A + eps Delta B,
+  // then (B W) over W's rows 2a, 2a + 1 (that of Eigen's setFromTriplets, which this
+  // replaced: the same bits), then goes to J's compressed columns by counting.
+  void assemble(const FcSystem& s, const std::vector<NaturalMapRow>& rows,
+                const std::vector<double>& wnn, double eps, int na, const std::vector<double>& d) {
+    const int m = static_cast<int>(rows.size()), n = 2 * na;
+    row_start_.assign(1, 0);
+    col_.clear();
+    val_.clear();
+    mark_.assign(n, -1);  // where column c sits in the current row, if it is there
+    auto add = [&](int c, double v) {
+      if (mark_[c] >= row_start_.back()) {
+        val_[mark_[c]] += v;
+      } else {
+        mark_[c] = static_cast<int>(col_.size());
+        col_.push_back(c);
+        val_.push_back(v);
+      }
+    };
+    for (int a = 0; a < m; ++a) {
+      const int ka = idx_[a];
+      if (ka < 0) continue;
+      const NaturalMapRow& row = rows[a];
+      for (int p = 0; p < 2; ++p) {
+        rhs_[2 * ka + p] = -row.phi[p];
+        for (int c = 0; c < 2; ++c) {
+          const double v = row.A[2 * p + c] + eps * wnn[a] * row.B[2 * p + c];
+          if (v != 0) add(2 * ka + c, v);
+        }
+        // (B W)_ab: row q of W's block row a contributes B[p][q] W(2a+q, j).
+        for (int q = 0; q < 2; ++q) {
+          const double bv = row.B[2 * p + q];
+          if (bv == 0) continue;
+          for (RowIter e(s.W, 2 * a + q); e; ++e) {
+            const int j = static_cast<int>(e.col()), kb = idx_[j / 2];
+            if (kb >= 0)
+              add(2 * kb + j % 2, bv * e.value());
+            else
+              rhs_[2 * ka + p] -= bv * e.value() * d[j];  // separated: d_j = -r_j
+          }
+        }
+        row_start_.push_back(static_cast<int>(col_.size()));
+      }
+    }
+    // Rows to columns: each column's rows come out in increasing order.
+    const int nnz = static_cast<int>(col_.size());
+    J.resize(n, n);
+    J.resizeNonZeros(nnz);
+    int* outer = J.outerIndexPtr();
+    int* inner = J.innerIndexPtr();
+    double* value = J.valuePtr();
+    std::fill(outer, outer + n + 1, 0);
+    for (int c : col_) ++outer[c + 1];
+    for (int c = 0; c < n; ++c) outer[c + 1] += outer[c];
+    next_.assign(outer, outer + n);
+    for (int i = 0; i < n; ++i)
+      for (int k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+        const int at = next_[col_[k]]++;
+        inner[at] = i;
+        value[at] = val_[k];
+      }
+  }
 
   bool same_pattern(const ColMatrix& J) const {
     return !outer_.empty() && lu_.info() == Eigen::Success &&
