@@ -49,3 +49,23 @@ def test_solve_breakdown_shares():
     assert rows["jam_detected"]["contact_sweep_share"] == pytest.approx(0.75)
     assert rows["converged"]["solve_share"] == pytest.approx(0.25)
     assert sum(r["solve_share"] for r in rows.values()) == pytest.approx(1.0)
+
+
+def test_phase_breakdown_of_a_real_run_adds_up_to_its_wall_time():
+    import json
+    from engine_runs import case_run
+    meta = json.loads((case_run("reference", "oedometer32") / "run.json").read_text())
+    rows = targets.phase_breakdown(meta)
+    names = [r["phase"] for r in rows]
+    assert names == ["setup", "detection", "solve", "solve: Newton stage", "integration",
+                     "stress", "fragmentation", "output", "other"]
+    phases = [r for r in rows if r["phase"] != "solve: Newton stage"]
+    assert all(r["seconds"] >= 0 for r in rows)
+    assert sum(r["share"] for r in phases) == pytest.approx(1.0, abs=1e-6)
+    by = {r["phase"]: r["seconds"] for r in rows}
+    assert by["solve: Newton stage"] <= by["solve"]
+    assert by["solve"] > by["detection"] > 0     # 5 ms of the press: the solve dominates
+
+
+def test_phase_breakdown_of_a_run_without_phases_is_empty():
+    assert targets.phase_breakdown({"timing": {"solve_seconds": 1.0}, "wall_seconds": 2.0}) == []

@@ -76,13 +76,25 @@ def _targets(tg):
                 for r in tg["reference_solves"]]
         h.append(_table(["solve ended", "steps", "sweeps/step", "contact sweeps", "share",
                          "solve time", "share"], rows))
+    if tg.get("reference_phases"):
+        h.append("<p>The reference's wall time by phase of a step (<code>run.json</code> "
+                 "<code>timing.phases_seconds</code>, last run): setup (scene, world), contact "
+                 "detection, the solve (free and local velocities, Gauss–Seidel, then Newton, "
+                 "Lemke and the certificate where a step needs them; the Newton stage's part "
+                 "on its own row), integration, the grains' stresses and their window, "
+                 "Coulomb–Mohr and the fragments, output rows and snapshots, and the rest of "
+                 "the loop.</p>")
+        rows = [[html.escape(r["phase"]), _v(r["seconds"], "{:.3g}", " s"), _pct(r["share"])]
+                for r in tg["reference_phases"]]
+        h.append(_table(["phase", "wall time", "share of the run"], rows))
     y = tg.get("yade") or {}
     if y:
         h.append(f"<p>YADE: {_v(y.get('steps'), '{:.0f}')} steps, "
                  f"{_v(y.get('breakage_checks'), '{:.0f}')} breakage "
                  f"checks, hook {_v(y.get('hook_cpu_s'), '{:.3g}', ' s')} of "
                  f"{_v(y.get('loop_cpu_s'), '{:.3g}', ' s')} loop CPU (last run).</p>")
-    h.append(f"<p class='note'>Data: {_csv('targets')}, {_csv('targets_reference_solves')}.</p>")
+    h.append(f"<p class='note'>Data: {_csv('targets')}, {_csv('targets_reference_solves')}, "
+             f"{_csv('targets_reference_phases')}.</p>")
     return h
 
 

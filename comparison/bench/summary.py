@@ -16,7 +16,7 @@ def build(results, machine, mode):
     tg = results.get("targets")
     if tg:
         s["targets"] = {"verdicts": tg["rows"], "reference_solves": tg["reference_solves"],
-                        "yade": tg["yade"]}
+                        "reference_phases": tg.get("reference_phases", []), "yade": tg["yade"]}
     t = results.get("truth")
     if t:
         s["truth"] = {k: _pick(v, ("dt", "tolerance", "duration", "t_break_s", "d_break_m",

@@ -7,7 +7,9 @@ timing.Runner: the median of the engine's own wall_seconds, and of the hook shar
 
 Beside each verdict, where the time goes. Reference: the Gauss-Seidel work by how each
 step's solve ended (run.json stats.solves and timing.solve_seconds_by_ending):
-converged, stopped by the jam detector, or at the iteration cap. YADE: steps, the
+converged, stopped by the jam detector, or at the iteration cap; and its wall time phase
+by phase (run.json timing.phases_seconds: setup, detection, solve, integration, stress,
+fragmentation, output, other), the Newton stage's share of the solve beside. YADE: steps, the
 hook's share of the loop's CPU time (run.json parameters.hook_share) and its seconds.
 """
 import statistics
@@ -70,6 +72,19 @@ def solve_breakdown(meta):
     return rows
 
 
+def phase_breakdown(meta):
+    """Rows of the reference's wall time by phase of its steps, from one run.json."""
+    tm = meta.get("timing", {})
+    ph = tm.get("phases_seconds", {})
+    wall = meta.get("wall_seconds")
+    rows = [{"phase": k, "seconds": v, "share": v / wall if wall else None} for k, v in ph.items()]
+    if ph and tm.get("newton_seconds") is not None:   # within solve: its Newton stage
+        v = tm["newton_seconds"]
+        rows.insert(list(ph).index("solve") + 1,
+                    {"phase": "solve: Newton stage", "seconds": v, "share": v / wall if wall else None})
+    return rows
+
+
 def run(ctx):
     base = ctx.runs_dir("targets")
     pts = {e: Point(e, VELOCITY, [], base / e, {"scene": "oedometer32"}) for e in ("reference", "yade")}
@@ -81,13 +96,15 @@ def run(ctx):
                 f"{'met' if r['met'] else 'missed' if r['met'] is False else 'no result'}")
     ref = pts["reference"].meta
     brk = solve_breakdown(ref) if ref else []
+    phases = phase_breakdown(ref) if ref else []
     y = pts["yade"].meta
     yp = y.get("parameters", {}) if y else {}
     yade = {"steps": y.get("steps"), "hook_cpu_s": yp.get("hook_cpu_seconds"),
             "loop_cpu_s": yp.get("loop_cpu_seconds"), "breakage_checks": yp.get("breakage_checks"),
             "status": pts["yade"].status} if y else {}
-    return {"rows": rows, "reference_solves": brk, "yade": yade,
+    return {"rows": rows, "reference_solves": brk, "reference_phases": phases, "yade": yade,
             "reference_steps": ref.get("steps") if ref else None,
             "records": [p.record() for p in pts.values()],
             "csv": str(ctx.csv(rows, "targets")),
-            "solves_csv": str(ctx.csv(brk, "targets_reference_solves"))}
+            "solves_csv": str(ctx.csv(brk, "targets_reference_solves")),
+            "phases_csv": str(ctx.csv(phases, "targets_reference_phases"))}

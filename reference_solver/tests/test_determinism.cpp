@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <regex>
 
 #include "helpers.hpp"
+#include "json.hpp"
 #include "run.hpp"
 
 using namespace dem2d;
@@ -34,11 +34,11 @@ std::string scene_text() {
          "]\nradius = [" + r + "]\n[fragmentation]\nenabled = true\n[rev]\nband = [0.3, 0.7]\n";
 }
 
-std::string strip_volatile(std::string meta) {
-  meta = std::regex_replace(meta, std::regex("\"wall_seconds\": [^,\\n]*"), "W");
-  meta = std::regex_replace(meta, std::regex("\"started\": \"[^\"]*\""), "S");
-  meta = std::regex_replace(meta, std::regex("\"timing\": \\{[^}]*\\}"), "T");
-  return meta;
+// run.json without the clock's fields (parsed: "timing" holds nested objects).
+std::string strip_volatile(const std::string& meta) {
+  Json j = Json::parse(meta);
+  for (const char* k : {"wall_seconds", "started", "timing"}) j.erase(k);
+  return j.dump(2);
 }
 }  // namespace
 
@@ -67,4 +67,32 @@ TEST(Determinism, TwoRunsAreByteIdentical) {
     ++files;
   }
   EXPECT_EQ(files, 9);  // history, breakage, run.json, 3 x (grains, contacts)
+}
+
+// timing.phases_seconds splits wall_seconds: no phase counted twice (other >= 0), the
+// solve as timing.solve_seconds, the Newton stage within it.
+TEST(Determinism, RunJsonSaysWhereTheWallTimeWent) {
+  std::string d = temp_dir();
+  RunOptions o;
+  o.scene = write_file(d, "det.toml", scene_text());
+  o.out = d + "/a";
+  const int rc = run_command(o);
+  ASSERT_TRUE(rc == 0 || rc == 3);
+  const Json meta = Json::parse(slurp(d + "/a/run.json"));
+  const Json& tm = meta.at("timing");
+  const Json& ph = tm.at("phases_seconds");
+  std::vector<std::string> keys;
+  double sum = 0;
+  for (const auto& [k, v] : ph.items()) {
+    keys.push_back(k);
+    EXPECT_GE(v.get<double>(), 0.0) << k;
+    sum += v.get<double>();
+  }
+  EXPECT_EQ(keys, (std::vector<std::string>{"setup", "detection", "solve", "integration",
+                                            "stress", "fragmentation", "output", "other"}));
+  EXPECT_NEAR(sum, meta.at("wall_seconds").get<double>(), 1e-9);
+  EXPECT_EQ(ph.at("solve").get<double>(), tm.at("solve_seconds").get<double>());
+  EXPECT_GE(ph.at("solve").get<double>(), tm.at("newton_seconds").get<double>());
+  for (const char* k : {"detection", "solve", "stress", "fragmentation", "output"})
+    EXPECT_GT(ph.at(k).get<double>(), 0.0) << k << ": the run detects, solves, breaks and writes";
 }

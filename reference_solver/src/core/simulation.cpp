@@ -1,5 +1,6 @@
 #include "simulation.hpp"
 
+#include <chrono>
 #include <cmath>
 
 namespace dem2d {
@@ -87,6 +88,7 @@ bool Simulation::advance(StepRecord& rec) {
   rec.info = stepper_.step(time(), timing_);
   ++step_;
   if (!rec.info.solve.finite) return false;
+  const auto t0 = timing_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
   const std::size_t n = world_.n();
   const ContactTable& t = stepper_.contacts();
   rec.has_piston = world_.has_piston;
@@ -106,6 +108,8 @@ bool Simulation::advance(StepRecord& rec) {
   grain_stresses(world_, window_.mean_sums());
   ids_at_solve_ = world_.id;
   if (p_.has_rev) rec.rev = rev_stress(world_, window_.mean_sums(), p_.rev_lo, p_.rev_hi);
+  const auto t1 = timing_ ? std::chrono::steady_clock::now() : t0;
+  rec.t_stress = std::chrono::duration<double>(t1 - t0).count();
   // No grain breaks on an unconverged solve: its impulses depend on where the solver
   // stopped, not on the physics.
   if (p_.frag.enabled && step_ % p_.check_interval == 0) {
@@ -116,6 +120,8 @@ bool Simulation::advance(StepRecord& rec) {
       rec.check_skipped = true;
     }
   }
+  if (timing_)
+    rec.t_fragment = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   return true;
 }
 

@@ -26,6 +26,7 @@ struct StepRecord {
   long contacts = 0;  // contacts carrying a normal force
   RevStress rev;      // window means (stress_window) up to this step's solve, before its breakages
   bool check_skipped = false;  // the criterion was due but the solve did not converge
+  double t_stress = 0, t_fragment = 0;  // seconds (only when timing is on)
 };
 
 struct Parameters {

@@ -69,6 +69,7 @@ StepInfo Stepper::step(double t, bool timing) {
   if (!info.solve.finite) return info;
   integrate();              // 5
   info.penetration = penetration();  // 6
+  if (timing) info.t_integrate = now() - t2;
   return info;
 }
 

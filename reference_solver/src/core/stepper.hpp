@@ -45,8 +45,8 @@ struct StepInfo {
   DetectStats detect;
   double penetration = 0;  // largest overlap at the end of the step, m
   double qnorm = 0;
-  double t_detect = 0, t_solve = 0;  // seconds (only when timing is on)
-  double t_newton = 0;               // seconds in the Newton stage (in t_solve)
+  // seconds (only when timing is on): 1, 2-4 (the Newton stage among them), 5-6
+  double t_detect = 0, t_solve = 0, t_newton = 0, t_integrate = 0;
 };
 
 class Stepper {

@@ -91,6 +91,9 @@ struct Tally {
   long pivot_steps = 0, pivot_converged = 0, pivots = 0;
   double newton_seconds = 0, pivot_seconds = 0, contact_sweeps = 0, solve_seconds = 0;
   double max_pen = 0, worst_tunnel = 0, first_nc = -1, first_break = -1;
+  // Where a run's wall time goes, phase by phase (timing.phases_seconds).
+  double setup_seconds = 0, detect_seconds = 0, integrate_seconds = 0, stress_seconds = 0,
+         fragment_seconds = 0, output_seconds = 0;
   // Where the solve's work goes, by how a step's Gauss-Seidel ended: converged, stopped
   // by the jam detector, or at the iteration cap (steps, sweeps, contact-sweeps, seconds).
   struct Ending { long steps = 0, sweeps = 0; double contact_sweeps = 0, seconds = 0; };
@@ -103,6 +106,10 @@ struct Tally {
     total_iterations += sr.iterations;
     contact_sweeps += cs;
     solve_seconds += rec.info.t_solve;
+    detect_seconds += rec.info.t_detect;
+    integrate_seconds += rec.info.t_integrate;
+    stress_seconds += rec.t_stress;
+    fragment_seconds += rec.t_fragment;
     // how Gauss-Seidel ended (the Newton stage, when it ran, is counted apart)
     Ending& e = endings[rec.info.gs_converged ? 0 : (sr.jammed ? 1 : 2)];
     ++e.steps;
@@ -159,7 +166,7 @@ struct Tally {
 
   // Wall-clock measurements (with wall_seconds and started, the only fields that differ
   // between two runs of the same scene).
-  Json timing() const {
+  Json timing(double wall_seconds) const {
     Json tm = Json::object();
     tm["solve_seconds"] = solve_seconds;
     tm["gs_ns_per_contact_sweep"] = contact_sweeps > 0 ? 1e9 * solve_seconds / contact_sweeps : 0.0;
@@ -169,6 +176,20 @@ struct Tally {
     tm["pivoting_seconds"] = pivot_seconds;
     tm["solve_seconds_by_ending"] = bys;
     tm["lanes"] = isa_name(best_isa());  // the coloured sweep's widest (results do not depend on it)
+    // The phases of a step in their order (stepper.cpp, simulation.cpp), the run's setup
+    // before them and its output after; other: the rest of wall_seconds (the loop itself).
+    Json ph = Json::object();
+    ph["setup"] = setup_seconds;
+    ph["detection"] = detect_seconds;
+    ph["solve"] = solve_seconds;
+    ph["integration"] = integrate_seconds;
+    ph["stress"] = stress_seconds;
+    ph["fragmentation"] = fragment_seconds;
+    ph["output"] = output_seconds;
+    ph["other"] = wall_seconds - (setup_seconds + detect_seconds + solve_seconds +
+                                  integrate_seconds + stress_seconds + fragment_seconds +
+                                  output_seconds);
+    tm["phases_seconds"] = ph;
     return tm;
   }
 };
@@ -292,6 +313,11 @@ int run_command(const RunOptions& o) {
   long next_row = 0, next_snap = 0, unstable = 0, infeasible = 0, steps_done = 0;
   std::string status = "ok", message;
   int signal_seen = 0;
+  using Clock = std::chrono::steady_clock;
+  auto seconds_since = [](Clock::time_point a) {
+    return std::chrono::duration<double>(Clock::now() - a).count();
+  };
+  tally.setup_seconds = seconds_since(wall0);
   try {
     for (long s = 1; s <= nsteps; ++s) {
       if ((signal_seen = interrupt_signal())) {
@@ -314,6 +340,7 @@ int run_command(const RunOptions& o) {
         break;
       }
       tally.count(rec, t, sim.stepper().contacts().size());
+      const auto to = Clock::now();
       write_breakages(out, rec, t);
       for (; next_row < nrows && step_for_time(next_row * interval, dt) <= s; ++next_row)
         write_history_row(out, rec, sim.world(), t);
@@ -321,6 +348,7 @@ int run_command(const RunOptions& o) {
              step_for_time(snaps[next_snap], dt) <= s; ++next_snap)
         snapshots.push_back(write_snapshot(out, sim, snaps[next_snap], t));
       progress.tick(s, t, tally.breakages);
+      tally.output_seconds += seconds_since(to);
       if (rec.info.certificate_ran && rec.info.certificate.infeasible) {
         infeasible = 1;
         status = "infeasible";
@@ -347,8 +375,8 @@ int run_command(const RunOptions& o) {
                          fmt_g(tally.worst_tunnel, 3) + " m): pairs missed by the alert distance");
     meta["steps"] = steps_done;
     meta["simulated_time"] = sim.time();
-    meta["wall_seconds"] =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    const double wall = seconds_since(wall0);
+    meta["wall_seconds"] = wall;
     meta["status"] = status;
     meta["failed_steps"] = {{"not_converged", tally.not_converged}, {"unstable", unstable},
                             {"infeasible", infeasible}};
@@ -356,7 +384,7 @@ int run_command(const RunOptions& o) {
     meta["warnings"] = warnings;
     meta["snapshots"] = snapshots;
     meta["stats"] = tally.stats(sim.world(), steps_done);
-    meta["timing"] = tally.timing();
+    meta["timing"] = tally.timing(wall);
     if (signal_seen || (signal_seen = interrupt_signal())) {
       if (message.empty() || status != "ok")
         message = std::string("interrupted by ") + signal_name(signal_seen) + " at the end; " + message;
