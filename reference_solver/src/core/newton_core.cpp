@@ -64,13 +64,13 @@ class StepSolver {
     // (about 470 contacts), in 0.55x its time (reference_solver/README.md).
     // KLU's analysis (BTF, AMD ordering) reads the pattern only: while the regimes, and so
     // the pattern, stay as at the last iteration it is kept and only the values refactored.
-    if (same_pattern(J)) {
-      lu_.factorize(J);
+    if (same_pattern(jac_)) {
+      lu_.factorize(jac_);
       ++reused_;
     } else {
-      lu_.compute(J);
-      outer_.assign(J.outerIndexPtr(), J.outerIndexPtr() + J.outerSize() + 1);
-      inner_.assign(J.innerIndexPtr(), J.innerIndexPtr() + J.nonZeros());
+      lu_.compute(jac_);
+      outer_.assign(jac_.outerIndexPtr(), jac_.outerIndexPtr() + jac_.outerSize() + 1);
+      inner_.assign(jac_.innerIndexPtr(), jac_.innerIndexPtr() + jac_.nonZeros());
     }
     if (lu_.info() != Eigen::Success) return false;
     const Eigen::VectorXd x = lu_.solve(Eigen::Map<const Eigen::VectorXd>(rhs_.data(), 2 * na));
@@ -90,7 +90,7 @@ class StepSolver {
   std::vector<double> rhs_;
   std::vector<int> row_start_, col_, mark_, next_;  // J by rows, while it is assembled
   std::vector<double> val_;
-  ColMatrix J;
+  ColMatrix jac_;  // the reduced Jacobian, assembled in place
   Eigen::KLU<ColMatrix> lu_;
   std::vector<int> outer_, inner_;  // the pattern lu_ was analysed for
   int reused_ = 0;
@@ -141,11 +141,11 @@ class StepSolver {
     }
     // Rows to columns: each column's rows come out in increasing order.
     const int nnz = static_cast<int>(col_.size());
-    J.resize(n, n);
-    J.resizeNonZeros(nnz);
-    int* outer = J.outerIndexPtr();
-    int* inner = J.innerIndexPtr();
-    double* value = J.valuePtr();
+    jac_.resize(n, n);
+    jac_.resizeNonZeros(nnz);
+    int* outer = jac_.outerIndexPtr();
+    int* inner = jac_.innerIndexPtr();
+    double* value = jac_.valuePtr();
     std::fill(outer, outer + n + 1, 0);
     for (int c : col_) ++outer[c + 1];
     for (int c = 0; c < n; ++c) outer[c + 1] += outer[c];
@@ -158,12 +158,12 @@ class StepSolver {
       }
   }
 
-  bool same_pattern(const ColMatrix& J) const {
+  bool same_pattern(const ColMatrix& j) const {
     return !outer_.empty() && lu_.info() == Eigen::Success &&
-           outer_.size() == static_cast<std::size_t>(J.outerSize()) + 1 &&
-           inner_.size() == static_cast<std::size_t>(J.nonZeros()) &&
-           std::equal(outer_.begin(), outer_.end(), J.outerIndexPtr()) &&
-           std::equal(inner_.begin(), inner_.end(), J.innerIndexPtr());
+           outer_.size() == static_cast<std::size_t>(j.outerSize()) + 1 &&
+           inner_.size() == static_cast<std::size_t>(j.nonZeros()) &&
+           std::equal(outer_.begin(), outer_.end(), j.outerIndexPtr()) &&
+           std::equal(inner_.begin(), inner_.end(), j.innerIndexPtr());
   }
 };
 
