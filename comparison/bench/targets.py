@@ -77,11 +77,13 @@ def phase_breakdown(meta):
     tm = meta.get("timing", {})
     ph = tm.get("phases_seconds", {})
     wall = meta.get("wall_seconds")
-    rows = [{"phase": k, "seconds": v, "share": v / wall if wall else None} for k, v in ph.items()]
+
+    def row(phase, v):
+        return {"phase": phase, "seconds": v, "share": v / wall if wall else None}
+
+    rows = [row(k, v) for k, v in ph.items()]
     if ph and tm.get("newton_seconds") is not None:   # within solve: its Newton stage
-        v = tm["newton_seconds"]
-        rows.insert(list(ph).index("solve") + 1,
-                    {"phase": "solve: Newton stage", "seconds": v, "share": v / wall if wall else None})
+        rows.insert(list(ph).index("solve") + 1, row("solve: Newton stage", tm["newton_seconds"]))
     return rows
 
 

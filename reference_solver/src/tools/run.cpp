@@ -172,7 +172,7 @@ struct Tally {
     tm["gs_ns_per_contact_sweep"] = contact_sweeps > 0 ? 1e9 * solve_seconds / contact_sweeps : 0.0;
     Json bys = Json::object();
     for (int k = 0; k < 3; ++k) bys[kEndings[k]] = endings[k].seconds;
-    tm["newton_seconds"] = newton_seconds;  // (before the nested object: tests mask timing)
+    tm["newton_seconds"] = newton_seconds;
     tm["pivoting_seconds"] = pivot_seconds;
     tm["solve_seconds_by_ending"] = bys;
     tm["lanes"] = isa_name(best_isa());  // the coloured sweep's widest (results do not depend on it)
