@@ -1,7 +1,9 @@
 """`comparison run` shows a tqdm bar on a terminal and plain lines elsewhere (issue 14)."""
 import os
 import pty
+import select
 import subprocess
+import time
 
 from robust_helpers import PYTHON, REPO, SCENE
 
@@ -16,18 +18,24 @@ def _cmd(out, sets=SETS):
 
 def _on_a_terminal(cmd, env, timeout=120):
     """(exit status, everything written) of cmd run with a pseudo-terminal as stdout/stderr."""
+    # The slave stays open here until the child has exited and its output is drained:
+    # once every slave fd is closed, Linux may answer a read with EIO before the last
+    # bytes written reach the master (a run ending right after its last line lost it).
     master, slave = pty.openpty()
     p = subprocess.Popen(cmd, stdout=slave, stderr=slave, cwd=REPO, env=env)
-    os.close(slave)
     out = b""
+    deadline = time.monotonic() + timeout
     while True:
-        try:
-            data = os.read(master, 4096)
-        except OSError:
+        done = p.poll() is not None
+        ready, _, _ = select.select([master], [], [], 0 if done else 0.05)
+        if ready:
+            out += os.read(master, 4096)
+        elif done:
             break
-        if not data:
+        elif time.monotonic() > deadline:
+            p.kill()
             break
-        out += data
+    os.close(slave)
     os.close(master)
     return p.wait(timeout), out.decode(errors="replace")
 

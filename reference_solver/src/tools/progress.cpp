@@ -42,7 +42,9 @@ void Progress::tick(long step, double t, long breakages) {
   const auto now = Clock::now();
   const double since = std::chrono::duration<double>(now - last_).count();
   const double total = std::chrono::duration<double>(now - t0_).count();
-  if (tty_ ? (total < delay_ || since < kRedraw) : since < plain_every_) return;
+  // On a terminal the first line comes once PROGRESS_DELAY has passed, then every kRedraw
+  // (a run shorter than kRedraw under PROGRESS_DELAY=0 showed none).
+  if (tty_ ? (total < delay_ || (drawn_ && since < kRedraw)) : since < plain_every_) return;
   last_ = now;
   draw(step, t, breakages, false);
 }
