@@ -2,7 +2,9 @@
 // time, start time and the "timing" measurements).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <thread>
 
 #include "helpers.hpp"
 #include "json.hpp"
@@ -95,4 +97,44 @@ TEST(Determinism, RunJsonSaysWhereTheWallTimeWent) {
   EXPECT_GE(ph.at("solve").get<double>(), tm.at("newton_seconds").get<double>());
   for (const char* k : {"detection", "solve", "stress", "fragmentation", "output"})
     EXPECT_GT(ph.at(k).get<double>(), 0.0) << k << ": the run detects, solves, breaks and writes";
+}
+
+// Newton's cold try run ahead on a second thread (engine.reference.cold_try_after) gives
+// the same bits as run in turn: oedometer32's first 3 ms with the sweeps capped at 40, so
+// that Newton restarts cold on dozens of steps.
+TEST(Determinism, ColdTryAheadChangesNoBit) {
+  if (std::thread::hardware_concurrency() < 2) GTEST_SKIP() << "one core: the try runs in turn";
+  // the budget the helper thread needs, whatever the caller's OMP_NUM_THREADS
+  const char* omp = std::getenv("OMP_NUM_THREADS");
+  struct Restore {
+    bool had;
+    std::string value;
+    ~Restore() { if (had) setenv("OMP_NUM_THREADS", value.c_str(), 1); }
+  } restore{omp != nullptr, omp ? omp : ""};
+  unsetenv("OMP_NUM_THREADS");
+  const std::string d = temp_dir();
+  RunOptions o;
+  o.scene = "scenes/oedometer32.toml";
+  o.sets = {"duration=0.003", "snapshot_times=[0.002]", "engine.reference.max_iterations=40"};
+  o.out = d + "/off";
+  o.sets.push_back("engine.reference.cold_try_after=0");
+  ASSERT_EQ(run_command(o), 0);
+  o.sets.back() = "engine.reference.cold_try_after=10";
+  o.out = d + "/ahead";
+  ASSERT_EQ(run_command(o), 0);
+  const Json off = Json::parse(slurp(d + "/off/run.json"));
+  const Json ahead = Json::parse(slurp(d + "/ahead/run.json"));
+  EXPECT_EQ(off.at("timing").at("cold_tries_ahead").at("started").get<long>(), 0);
+  EXPECT_GT(ahead.at("timing").at("cold_tries_ahead").at("used").get<long>(), 10)
+      << "the scene should restart Newton cold on many steps";
+  EXPECT_GT(ahead.at("stats").at("newton").at("steps").get<long>(), 100);
+  for (const char* f : {"history.csv", "breakage.csv", "snapshots/0.002000.grains.csv",
+                        "snapshots/0.002000.contacts.csv"})
+    EXPECT_EQ(slurp(d + "/off/" + f), slurp(d + "/ahead/" + f)) << f;
+  auto strip = [](Json j) {
+    for (const char* k : {"wall_seconds", "started", "timing", "overrides"}) j.erase(k);
+    j.at("parameters").erase("cold_try_after");
+    return j.dump(2);
+  };
+  EXPECT_EQ(strip(off), strip(ahead));
 }

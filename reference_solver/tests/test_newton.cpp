@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <thread>
 
 #include "delassus.hpp"
 #include "fc2d.hpp"
@@ -17,6 +18,7 @@
 #include "helpers.hpp"
 #include "natural_map.hpp"
 #include "newton.hpp"
+#include "newton_speculation.hpp"
 #include "run.hpp"
 #include "step_problem.hpp"
 
@@ -276,4 +278,55 @@ TEST(Newton, LocalSolveOnADumpedStep) {
   EXPECT_TRUE(r.converged);
   EXPECT_EQ(local_solve_command({dump, "--tolerance", "1e-12", "--max-iterations",
                                  "3", "--newton"}), 0);
+}
+
+// The cold try run ahead (newton_speculation.hpp) is newton_iterate's cold try: on a
+// captured step whose warm try stops unconverged (warm_iterations 2), newton_solve with it
+// gives the bits and counts it gives alone. Nothing started, cancelled, or begun at another
+// iteration: take() has nothing, and newton_solve runs the try itself.
+TEST(Newton, ColdTryAheadIsTheColdTry) {
+  const Scene sc = load_scene("scenes/oedometer32_pressure.toml",
+                              {"engine.reference.tolerance=1e-8"});
+  auto state = [](StepProblem& p) {
+    std::vector<double> s;
+    for (const Contact& c : p.contacts()) s.insert(s.end(), {c.rn, c.rt});
+    for (std::size_t k = 0; k < p.nbodies(); ++k)
+      s.insert(s.end(), {p.bodies()[k].vx, p.bodies()[k].vy, p.bodies()[k].w});
+    return s;
+  };
+  auto alone = capture_step(sc, 30, 5);
+  NewtonOptions o = alone->options(1e-8);
+  o.warm_iterations = 2;
+  const NewtonResult a = newton_solve(alone->contacts(), alone->bodies(), alone->nbodies(),
+                                      alone->metric, o);
+  ASSERT_EQ(a.restarts, 1) << "the warm try should stop unconverged";
+  EXPECT_TRUE(a.converged);
+
+  ColdTryAhead ahead;
+  EXPECT_TRUE(ahead.take(cold_try_first(o)).r.empty());  // nothing started
+  auto p = capture_step(sc, 30, 5);
+  ASSERT_TRUE(ahead.start(p->contacts(), p->bodies(), p->nbodies(), p->metric, o));
+  ahead.cancel();
+  EXPECT_TRUE(ahead.take(cold_try_first(o)).r.empty());  // cancelled
+  for (int first : {cold_try_first(o) + 1, cold_try_first(o)}) {
+    p = capture_step(sc, 30, 5);
+    // the worker may still be stopping the cancelled try: start once it is free
+    while (!ahead.start(p->contacts(), p->bodies(), p->nbodies(), p->metric, o)) std::this_thread::yield();
+    bool taken = false;
+    const NewtonResult b = newton_solve(p->contacts(), p->bodies(), p->nbodies(), p->metric, o,
+                                        [&](int f) {
+                                          NewtonTry t = ahead.take(f == cold_try_first(o) ? first : -1);
+                                          taken = !t.r.empty();
+                                          return t;
+                                        });
+    EXPECT_EQ(taken, first == cold_try_first(o)) << first;
+    EXPECT_EQ(state(*alone), state(*p)) << first;
+    EXPECT_EQ(b.residual, a.residual);
+    EXPECT_EQ(b.iterations, a.iterations);
+    EXPECT_EQ(b.factorizations, a.factorizations);
+    EXPECT_EQ(b.line_search_failures, a.line_search_failures);
+    EXPECT_EQ(b.restarts, a.restarts);
+  }
+  EXPECT_EQ(ahead.started(), 3);
+  EXPECT_EQ(ahead.used(), 1);
 }

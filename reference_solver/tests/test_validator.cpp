@@ -44,7 +44,7 @@ TEST(Validator, WrongTypeFromOverride) {
 
 TEST(Validator, UnknownKey) {
   EXPECT_EQ(err(std::string(kGood) + "[engine.reference]\nspeed = 1\n"),
-            "[engine.reference] speed: unknown key (known here: alert, anderson_memory, dt, "
+            "[engine.reference] speed: unknown key (known here: alert, anderson_memory, cold_try_after, dt, "
             "gamma, jam_window, local_iterations, max_iterations, newton_iterations, "
             "on_not_converged, pivot_contacts, solve_order, theta, threads, tolerance)");
 }

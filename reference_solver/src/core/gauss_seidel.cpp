@@ -288,6 +288,7 @@ SolveResult solve(Space& sp, const BodyMetric& metric, const SolveOptions& o) {
     if (measure) sp.save();
     sp.sweep(sums, d2, r2);
     res.iterations = k;
+    if (k == o.slow_after && o.on_slow) o.on_slow();
     if (!sums) continue;
     if ((!std::isfinite(d2) || !std::isfinite(r2)) && res.frozen) {
       sp.restore();  // the frozen problem ran away (see above)

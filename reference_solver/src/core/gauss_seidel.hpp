@@ -4,6 +4,7 @@
 // the two bodies so that the next contact sees it (Jean & Moreau 1992). With
 // SolveOptions::anderson > 0 the sweeps are Anderson-accelerated (anderson.hpp).
 #pragma once
+#include <functional>
 #include <vector>
 
 #include "contact_kernel.hpp"
@@ -40,6 +41,10 @@ struct SolveOptions {
   SolveOrder order = SolveOrder::Sequential;
   Isa isa = Isa::Scalar;       // the coloured order's lanes
   ThreadTeam* team = nullptr;  // the coloured order's threads (null: this one)
+  // Called once after this many sweeps if the solve goes on (0: never): the stepper then
+  // starts the Newton stage's cold try beside the remaining sweeps (newton_speculation.hpp).
+  int slow_after = 0;
+  std::function<void()> on_slow;
 };
 
 // What the change measure needs from the bodies: masses (0 for walls) and the free

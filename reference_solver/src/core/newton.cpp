@@ -57,26 +57,32 @@ NewtonOptions newton_options(const SolveOptions& o) {
   return n;
 }
 
-NewtonResult newton_solve(std::vector<Contact>& cs, Body* b, std::size_t nb,
-                          const BodyMetric& metric, const NewtonOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const FcSystem s = table_system(cs, b, nb, o);
-  std::vector<double> r = table_impulses(cs);
+TableProblem::TableProblem(std::vector<Contact>& cs, Body* b, std::size_t nb,
+                           const BodyMetric& metric, const NewtonOptions& o)
+    : s(table_system(cs, b, nb, o)) {
   // The acceptance test sees the bodies as the stepper will: velocities rebuilt from r.
-  auto residual = [&](const std::vector<double>& x) {
+  residual = [&cs, b, nb, &metric, &o](const std::vector<double>& x) {
     apply_impulses(cs, b, nb, metric, x);
     return contact_residual(cs, b, o.rho, o.qnorm, o.qn, o.qt);
   };
   // The fallback is the project's own sweep (c.gamma, table order, local blocks).
-  auto sweeps = [&](std::vector<double>& x, int n) {
+  sweeps = [&cs, b, nb, &metric, &o](std::vector<double>& x, int n) {
     apply_impulses(cs, b, nb, metric, x);
     double d2, r2;
     for (int k = 0; k < n; ++k)
       gs_sweep(cs, b, o.local_iterations, o.wn, o.wt, d2, r2, false);
     x = table_impulses(cs);
   };
-  NewtonResult res = newton_iterate(s, r, o, residual, sweeps);
-  res.residual = residual(r);  // leaves the table and the bodies at the returned r
+}
+
+NewtonResult newton_solve(std::vector<Contact>& cs, Body* b, std::size_t nb,
+                          const BodyMetric& metric, const NewtonOptions& o,
+                          const ColdTryFn& cold) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const TableProblem p(cs, b, nb, metric, o);
+  std::vector<double> r = table_impulses(cs);
+  NewtonResult res = newton_iterate(p.s, r, o, p.residual, p.sweeps, cold);
+  res.residual = p.residual(r);  // leaves the table and the bodies at the returned r
   res.converged = res.finite && res.residual <= o.tolerance;
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

@@ -30,8 +30,20 @@ struct NewtonOptions : NewtonKnobs {
 // knobs at their defaults: newton_solve(cs, b, nb, metric_, newton_options(o)).
 NewtonOptions newton_options(const SolveOptions& o);
 
+// `cold`: the cold try, if it ran beside Gauss-Seidel (newton_speculation.hpp).
 NewtonResult newton_solve(std::vector<Contact>& c, Body* b, std::size_t nbodies,
-                          const BodyMetric& metric, const NewtonOptions& o);
+                          const BodyMetric& metric, const NewtonOptions& o,
+                          const ColdTryFn& cold = nullptr);
+
+// The table's problem for newton_iterate: the system, and the residual and the fallback
+// sweeps on the table and the bodies (which they overwrite: velocities v_free + M^-1 H^T r).
+struct TableProblem {
+  TableProblem(std::vector<Contact>& c, Body* b, std::size_t nbodies, const BodyMetric& metric,
+               const NewtonOptions& o);
+  FcSystem s;
+  ResidualFn residual;
+  SweepFn sweeps;
+};
 
 // The table's problem u = W r + q (o.qn, o.qt; mu per contact), W times `scale`: with
 // scale = rho, the solve's scale, whose impulses are the table's divided by rho.

@@ -2,6 +2,7 @@
 
 #include <Eigen/KLUSupport>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -169,10 +170,10 @@ class StepSolver {
 
 }  // namespace
 
-NewtonResult newton_iterate(const FcSystem& s, std::vector<double>& r, const NewtonKnobs& k,
-                            const ResidualFn& residual, const SweepFn& sweeps) {
-  const auto t0 = std::chrono::steady_clock::now();
-  NewtonResult res;
+NewtonTry newton_try(const FcSystem& s, std::vector<double> r, const NewtonKnobs& k, int first,
+                     int last, bool check_start, const ResidualFn& residual,
+                     const SweepFn& sweeps, const std::atomic<bool>* cancel) {
+  NewtonTry out;
   const int m = static_cast<int>(s.mu.size());
   const bool trace = std::getenv("DEM2D_TRACE") != nullptr;
   std::vector<double> wnn(m), rho(m);
@@ -181,21 +182,27 @@ NewtonResult newton_iterate(const FcSystem& s, std::vector<double>& r, const New
     if (!(wnn[a] > 0)) wnn[a] = 1.0;  // a contact no body can move: any scale will do
     rho[a] = k.gamma / wnn[a];
   }
-  std::vector<double> u(2 * m), best = r, prev = r, d(2 * m), wd(2 * m), rt(2 * m), ut(2 * m);
+  std::vector<double> u(2 * m), prev = r, d(2 * m), wd(2 * m), rt(2 * m), ut(2 * m);
   std::vector<NaturalMapRow> rows(m);
-  double rres = residual(r), best_res = rres;
+  NewtonResult& res = out.counts;
+  double rres = residual(r);
+  out.best = r;
+  out.best_res = rres;
   velocities(s, r, u);
   double theta = merit(s, rho, r, u, &rows);
-  res.finite = std::isfinite(rres) && std::isfinite(theta);
+  out.finite = !check_start || (std::isfinite(rres) && std::isfinite(theta));
   double eps = std::clamp(k.reg_factor * rres, k.reg_min, k.reg_max);
   std::vector<double> history(1 + std::max(0, k.nonmonotone), theta);  // the last merits
   std::vector<double> best_at;  // best residual after each iteration (stall test)
   StepSolver step;
-  bool restarted = false;
-  const bool warm = std::any_of(r.begin(), r.end(), [](double x) { return x != 0; });
-  double run_best = rres;  // since the start or the restart
-  for (int it = 1; res.finite && rres > k.tolerance && it <= k.max_iterations; ++it) {
-    res.iterations = it;
+  double run_best = rres;
+  out.last_iteration = first - 1;
+  for (int it = first; out.finite && rres > k.tolerance && it <= last; ++it) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) {
+      out.cancelled = true;
+      break;
+    }
+    out.last_iteration = it;
     bool solved = step.solve(s, rows, wnn, eps, r, d);
     if (step.active() > 0) ++res.factorizations;
     // Nonmonotone Armijo backtracking (Grippo, Lampariello & Lucidi 1986): the reference
@@ -245,8 +252,11 @@ NewtonResult newton_iterate(const FcSystem& s, std::vector<double>& r, const New
                    it, step.active(), step.reused(), eps, accepted ? t : 0.0, solved ? "" : " (singular)", theta,
                    rres, std::sqrt(r2));
     }
-    if (!std::isfinite(rres) || !std::isfinite(theta) || !finite(r)) break;  // best restored
-    if (rres < best_res) best_res = rres, best = r;
+    if (!std::isfinite(rres) || !std::isfinite(theta) || !finite(r)) {
+      out.broke = true;  // the best is restored
+      break;
+    }
+    if (rres < out.best_res) out.best_res = rres, out.best = r;
     run_best = std::min(run_best, rres);
     // The damping follows the line search, as a trust region would: full steps relax it
     // (eps / 4, down to reg_min: the step tends to Newton's), short or failed steps
@@ -258,35 +268,84 @@ NewtonResult newton_iterate(const FcSystem& s, std::vector<double>& r, const New
     // (a frictional jam: the impulses grow, the residual stays).
     best_at.push_back(run_best);
     const int n = static_cast<int>(best_at.size());
-    const bool stall = k.stall_window > 0 && n > k.stall_window &&
-                       run_best > 0.5 * best_at[n - 1 - k.stall_window];
-    // From a Gauss-Seidel iterate, once: restart cold on a stall or after warm_iterations.
-    // Measured, the warm merit is small and its line search then refuses the large
-    // excursions that build the big impulses of a stiff packing (2940: stalled warm,
-    // converged cold in 43), while a good warm start converges in a few iterations (at
-    // most 20 on the dumps).
-    if (k.restart_cold && warm && !restarted && (stall || n >= k.warm_iterations)) {
-      restarted = true;
-      ++res.restarts;
-      std::fill(r.begin(), r.end(), 0.0);
-      velocities(s, r, u);
-      theta = merit(s, rho, r, u, &rows);
-      rres = residual(r);
-      if (rres < best_res) best_res = rres, best = r;
-      run_best = rres;
-      std::fill(history.begin(), history.end(), theta);
-      eps = std::clamp(k.reg_factor * rres, k.reg_min, k.reg_max);
-      best_at.clear();
-      prev = r;
-      continue;
-    }
-    if (stall) {
-      res.stalled = true;
+    if (k.stall_window > 0 && n > k.stall_window &&
+        run_best > 0.5 * best_at[n - 1 - k.stall_window]) {
+      out.stalled = true;
       break;
     }
   }
-  if (!(rres <= best_res)) r = best, rres = best_res;  // also after a non-finite iterate
-  res.residual = rres;
+  out.r = std::move(r);
+  out.rres = rres;
+  return out;
+}
+
+bool cold_try_follows(const NewtonKnobs& k, const std::vector<double>& r0) {
+  return k.restart_cold && std::any_of(r0.begin(), r0.end(), [](double x) { return x != 0; });
+}
+
+// After iteration max(1, warm_iterations) (the test follows the iteration).
+int cold_try_first(const NewtonKnobs& k) { return std::max(1, k.warm_iterations) + 1; }
+
+namespace {
+// The try's iterate to return: its last one unless an earlier one had a smaller residual
+// (also after a non-finite iterate).
+void finish(NewtonTry& t) {
+  if (!(t.rres <= t.best_res)) t.r = t.best, t.rres = t.best_res;
+}
+void add_counts(NewtonResult& a, const NewtonResult& b) {
+  a.factorizations += b.factorizations;
+  a.line_search_failures += b.line_search_failures;
+  a.fallback_sweeps += b.fallback_sweeps;
+  a.cycles += b.cycles;
+}
+}  // namespace
+
+NewtonResult newton_iterate(const FcSystem& s, std::vector<double>& r, const NewtonKnobs& k,
+                            const ResidualFn& residual, const SweepFn& sweeps,
+                            const ColdTryFn& cold) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // From a Gauss-Seidel iterate, once: restart cold on a stall or after warm_iterations.
+  // Measured, the warm merit is small and its line search then refuses the large
+  // excursions that build the big impulses of a stiff packing (2940: stalled warm,
+  // converged cold in 43), while a good warm start converges in a few iterations (at
+  // most 20 on the dumps).
+  const bool may_restart = cold_try_follows(k, r);
+  const int warm_end = cold_try_first(k) - 1;
+  const int last_warm = may_restart ? std::min(warm_end, k.max_iterations) : k.max_iterations;
+  NewtonTry w = newton_try(s, r, k, 1, last_warm, true, residual, sweeps);
+  NewtonResult res = w.counts;
+  res.finite = w.finite;
+  res.iterations = w.last_iteration;
+  const bool restart = may_restart && !w.broke &&
+                       (w.stalled || w.last_iteration == warm_end);
+  if (!restart) {
+    finish(w);
+    res.stalled = w.stalled;
+    r = std::move(w.r);
+    res.residual = w.rres;
+  } else {
+    // The cold try does not depend on the warm one: it may have run beside it (cold).
+    const int first = w.last_iteration + 1;
+    NewtonTry c = cold ? cold(first) : NewtonTry{};
+    if (!cold || c.cancelled || c.r.empty())
+      c = newton_try(s, std::vector<double>(r.size(), 0.0), k, first, k.max_iterations, false,
+                     residual, sweeps);
+    ++res.restarts;
+    add_counts(res, c.counts);
+    res.iterations = std::max(res.iterations, c.last_iteration);
+    res.stalled = c.stalled;
+    // As one run whose best iterate is kept across the restart (the warm one on a tie):
+    // the cold try's last iterate if no iterate of either try was better, else the best.
+    const bool last_is_best = c.rres <= c.best_res;
+    finish(c);
+    if (c.rres < w.best_res || (last_is_best && c.rres <= w.best_res)) {
+      r = std::move(c.r);
+      res.residual = c.rres;
+    } else {
+      r = std::move(w.best);
+      res.residual = w.best_res;
+    }
+  }
   res.converged = res.finite && res.residual <= k.tolerance;
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

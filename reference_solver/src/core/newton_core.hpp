@@ -20,10 +20,13 @@
 // Convergence is the caller's residual (contact_residual for the stepper, the file's
 // residuals for local-solve) <= tolerance at an iterate. It stops at max_iterations, or
 // when the best residual has not halved over stall_window iterations (a jam: measured,
-// the residual stays near 0.1 while the impulses grow). The best iterate by that residual
-// is returned. Deterministic: fixed orders, no threads.
+// the residual stays near 0.1 while the impulses grow). From a warm start it runs in two
+// tries: warm for warm_iterations, then once cold from r = 0; the best iterate by that
+// residual over both is returned. Deterministic: fixed orders; the cold try reads nothing
+// of the warm one, so running it on another thread changes no bit.
 #pragma once
 #include <Eigen/SparseCore>
+#include <atomic>
 #include <functional>
 #include <vector>
 
@@ -42,8 +45,33 @@ struct FcSystem {
 using ResidualFn = std::function<double(const std::vector<double>& r)>;
 using SweepFn = std::function<void(std::vector<double>& r, int n)>;
 
-// Starts from r (warm: a Gauss-Seidel iterate, or zeros) and returns the best iterate in r.
+// One try: iterations first..last from r, up to convergence, a non-finite iterate or a
+// stall (stall_window). Between iterations it stops when `cancel` is set (cancelled: not
+// to be used).
+struct NewtonTry {
+  std::vector<double> r, best;  // the last iterate; the first of the smallest residual
+  double rres = 0, best_res = 0;
+  int last_iteration = 0;       // first - 1 if none ran
+  bool finite = true;           // the start (check_start) was finite
+  bool broke = false, stalled = false, cancelled = false;
+  NewtonResult counts;          // factorizations, line-search failures, sweeps, cycles
+};
+NewtonTry newton_try(const FcSystem& s, std::vector<double> r, const NewtonKnobs& k, int first,
+                     int last, bool check_start, const ResidualFn& residual,
+                     const SweepFn& sweeps, const std::atomic<bool>* cancel = nullptr);
+
+// From a warm start (r0 not zero) with restart_cold, a cold try from r = 0 follows the warm
+// one if that ends unconverged at iteration cold_try_first(k) - 1. It does not depend on
+// the warm try: the stepper may run it beside Gauss-Seidel (newton_speculation.hpp).
+bool cold_try_follows(const NewtonKnobs& k, const std::vector<double>& r0);
+int cold_try_first(const NewtonKnobs& k);
+// The cold try from iteration `first`, if one was run beside: else r empty (run here).
+using ColdTryFn = std::function<NewtonTry(int first)>;
+
+// Starts from r (warm: a Gauss-Seidel iterate, or zeros) and returns the best iterate in r:
+// the warm try, then the cold one if it follows, as one run (the best iterate over both).
 NewtonResult newton_iterate(const FcSystem& s, std::vector<double>& r, const NewtonKnobs& k,
-                            const ResidualFn& residual, const SweepFn& sweeps);
+                            const ResidualFn& residual, const SweepFn& sweeps,
+                            const ColdTryFn& cold = nullptr);
 
 }  // namespace dem2d

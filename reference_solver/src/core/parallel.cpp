@@ -1,6 +1,8 @@
 #include "parallel.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 
 namespace dem2d {
 
@@ -74,6 +76,15 @@ void ThreadTeam::barrier() {
   // spin, then yield: on a loaded machine the other member may be descheduled
   for (int spins = 0; phase_.load(std::memory_order_acquire) == ph; ++spins)
     if (spins < kSpins) pause(); else std::this_thread::yield();
+}
+
+int thread_budget() {
+  if (const char* e = std::getenv("OMP_NUM_THREADS")) {
+    char* end = nullptr;
+    const long n = std::strtol(e, &end, 10);
+    if (end != e && *end == '\0' && n > 0) return static_cast<int>(std::min<long>(n, 1 << 16));
+  }
+  return static_cast<int>(std::thread::hardware_concurrency());
 }
 
 }  // namespace dem2d

@@ -36,6 +36,11 @@ class ThreadTeam {
   std::condition_variable cv_;
 };
 
+// Threads this process may use: OMP_NUM_THREADS when it is a positive integer (the
+// convention numerical libraries follow; the runner sets 1 for side-by-side runs), else
+// the hardware's. Decides whether optional helper threads run (newton_speculation.hpp).
+int thread_budget();
+
 // f(b) for b = 0..n-1 in contiguous ranges, one per member (on this thread without a team).
 template <class F>
 void for_blocks(ThreadTeam* team, std::size_t n, F f) {

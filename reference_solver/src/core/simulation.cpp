@@ -22,6 +22,7 @@ Parameters parameters_from_scene(const Scene& s) {
   st.threads = static_cast<int>(s.integer("engine.reference.threads"));
   st.newton_iterations = static_cast<int>(s.integer("engine.reference.newton_iterations"));
   st.pivot_contacts = static_cast<int>(s.integer("engine.reference.pivot_contacts"));
+  st.cold_try_after = static_cast<int>(s.integer("engine.reference.cold_try_after"));
   p.stress_window = s.num("stress_window");
   p.stop_on_not_converged = s.str("engine.reference.on_not_converged") == "stop";
   if (s.has_table("fragmentation") && s.flag("fragmentation.enabled")) {

@@ -10,7 +10,8 @@
 //        relative impulse change and the normalised residual are below the tolerance;
 //        on a plateau the friction shift mu|u_t| is frozen and updated every 40 sweeps;
 //     b. what is left unconverged (cap or stall): semismooth Newton on the natural map,
-//        warm then cold (newton.cpp);
+//        warm then cold (newton.cpp); the cold try, which does not depend on the sweeps,
+//        may have started beside them on a second thread (newton_speculation.hpp);
 //     c. what Newton leaves, up to engine.reference.pivot_contacts contacts: the same law
 //        as an LCP, solved by lexicographic Lemke (pivoting.cpp);
 //     d. still unconverged under an imposed piston velocity: the LP certificate that the
@@ -35,6 +36,7 @@
 
 #include "fc2d.hpp"
 #include "newton.hpp"
+#include "newton_speculation.hpp"
 #include "parallel.hpp"
 
 #include <algorithm>
@@ -51,6 +53,7 @@ double now() {
 }
 }  // namespace
 
+Stepper::Stepper(World& w, const StepParams& p) : w_(w), p_(p) {}
 Stepper::~Stepper() = default;
 
 // The step, stage by stage (the order above, as code).
@@ -234,17 +237,35 @@ void Stepper::solve(StepInfo& info) {
     if (want > 1 && (!team_ || team_->size() != want)) team_ = std::make_unique<ThreadTeam>(want);
     o.team = want > 1 ? team_.get() : nullptr;
   }
+  NewtonOptions no = newton_options(o);
+  no.max_iterations = p_.newton_iterations;
+  // Newton's cold try ahead, on a second core while this one sweeps (off when the sweep
+  // has a team, on one core, or when tracing: the trace must come in order).
+  const bool newton = p_.newton_iterations > 0 && !p_.fixed_sweeps;
+  const bool ahead = newton && p_.cold_try_after > 0 && !o.team && !o.trace &&
+                     no.stall_window == 0 && thread_budget() >= 2;
+  if (ahead) {
+    if (!ahead_) ahead_ = std::make_unique<ColdTryAhead>();
+    o.slow_after = p_.cold_try_after;
+    o.on_slow = [&] { info.cold_ahead_started = ahead_->start(cs, b, nb, metric_, no); };
+  }
   // a. Gauss-Seidel with the bipotential (gauss_seidel.cpp).
   info.solve = gauss_seidel(cs, b, nb, metric_, o);
   info.gs_converged = info.solve.converged;
   // b. What Gauss-Seidel leaves unconverged, semismooth Newton finishes (newton.hpp),
   // from its iterate. Fixed sweeps (bench-step --sweeps) time the sweeps alone: neither
   // this stage nor the certificate runs.
-  if (info.solve.finite && !info.solve.converged && p_.newton_iterations > 0 && !p_.fixed_sweeps) {
+  if (info.solve.finite && !info.solve.converged && newton) {
     const double tn0 = now();
-    NewtonOptions no = newton_options(o);
-    no.max_iterations = p_.newton_iterations;
-    info.newton = newton_solve(cs, b, nb, metric_, no);
+    ColdTryFn cold;
+    if (info.cold_ahead_started)
+      cold = [&](int first) {
+        NewtonTry t = ahead_->take(first);
+        info.cold_ahead_used = !t.r.empty();
+        return t;
+      };
+    info.newton = newton_solve(cs, b, nb, metric_, no, cold);
+    if (ahead_) ahead_->cancel();  // the warm try converged: the cold one was not needed
     if (info.newton.finite && !info.newton.converged) {
       // A second try, cold, with the natural map's rho halved: each converges steps the
       // other does not (measured on oedometer32's hard steps).
@@ -265,6 +286,7 @@ void Stepper::solve(StepInfo& info) {
       info.solve.residual = info.newton.residual;
     }
   }
+  if (ahead_) ahead_->cancel();  // Gauss-Seidel converged: no cold try needed
   // c. Where Newton stops short (a residual floor of 2-4e-5 on hard steps, measured), a
   // pivoting method ends exactly; dense, so only up to pivot_contacts loaded contacts.
   if (info.solve.finite && !info.solve.converged && info.newton_ran && p_.pivot_contacts > 0) {

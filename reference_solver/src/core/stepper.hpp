@@ -30,6 +30,7 @@ struct StepParams {
   int threads = 1;      // coloured order: threads (0: as many as pay, see stepper.cpp)
   int newton_iterations = 0;  // the second stage's cap (0: Gauss-Seidel only)
   int pivot_contacts = 0;     // the third stage (Lemke) up to this many contacts (0: off)
+  int cold_try_after = 0;     // sweeps after which Newton's cold try starts ahead (0: off)
   Isa max_isa = Isa::Avx512;  // coloured order: the widest lanes (the processor's at most)
 };
 
@@ -47,11 +48,16 @@ struct StepInfo {
   double qnorm = 0;
   // seconds (only when timing is on): 1, 2-4 (the Newton stage among them), 5-6
   double t_detect = 0, t_solve = 0, t_newton = 0, t_integrate = 0;
+  // Newton's cold try run ahead on a second thread (newton_speculation.hpp): started, and
+  // taken by the Newton stage (timing only: the results are the same either way).
+  bool cold_ahead_started = false, cold_ahead_used = false;
 };
+
+class ColdTryAhead;
 
 class Stepper {
  public:
-  Stepper(World& w, const StepParams& p) : w_(w), p_(p) {}
+  Stepper(World& w, const StepParams& p);
   ~Stepper();
   // Advances from t to t + dt; returns what the solve did. Positions stay unchanged when
   // the solve produced NaN/Inf (info.solve.finite == false).
@@ -84,6 +90,7 @@ class Stepper {
   double wref_ = 1.0;  // mean W_nn of this step's contacts: the solve's impulse scale
   std::string dump_path_;
   std::unique_ptr<ThreadTeam> team_;
+  std::unique_ptr<ColdTryAhead> ahead_;  // Newton's cold try beside the sweeps (4 b)
 };
 
 }  // namespace dem2d

@@ -89,6 +89,7 @@ struct Tally {
   long not_converged = 0, total_iterations = 0, tunnelled = 0, breakages = 0;
   long newton_steps = 0, newton_converged = 0, newton_iterations = 0, checks_skipped = 0;
   long pivot_steps = 0, pivot_converged = 0, pivots = 0;
+  long cold_started = 0, cold_used = 0;  // Newton's cold try ahead (timing: not results)
   double newton_seconds = 0, pivot_seconds = 0, contact_sweeps = 0, solve_seconds = 0;
   double max_pen = 0, worst_tunnel = 0, first_nc = -1, first_break = -1;
   // Where a run's wall time goes, phase by phase (timing.phases_seconds).
@@ -128,6 +129,8 @@ struct Tally {
       pivots += rec.info.pivot.pivots;
       pivot_seconds += rec.info.pivot.seconds;
     }
+    cold_started += rec.info.cold_ahead_started;
+    cold_used += rec.info.cold_ahead_used;
     checks_skipped += rec.check_skipped;
     max_pen = std::max(max_pen, rec.info.penetration);
     tunnelled += rec.info.detect.new_overlaps;
@@ -175,6 +178,8 @@ struct Tally {
     tm["newton_seconds"] = newton_seconds;
     tm["pivoting_seconds"] = pivot_seconds;
     tm["solve_seconds_by_ending"] = bys;
+    // started beside the sweeps (a step that converges cancels it), and taken by Newton
+    tm["cold_tries_ahead"] = {{"started", cold_started}, {"used", cold_used}};
     tm["lanes"] = isa_name(best_isa());  // the coloured sweep's widest (results do not depend on it)
     // The phases of a step in their order (stepper.cpp, simulation.cpp), the run's setup
     // before them and its output after; other: the rest of wall_seconds (the loop itself).
