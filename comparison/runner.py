@@ -117,10 +117,6 @@ def _how(task):
     return eng.command(task.scene, task.out, task.sets), eng.env()
 
 
-def _one_core(argv, env):
-    return argv, dict(env, OMP_NUM_THREADS="1")
-
-
 def _status(out, rc, err):
     try:
         meta = json.loads((out / "run.json").read_text())
@@ -227,9 +223,7 @@ def run(tasks, jobs=2, scheduler=None, desc="runs", timeout=None, local=None, lo
                 except Exception:
                     slots = max(1, jobs)
                 status_line()
-                # A worker is one core (threads_per_worker=1): engines run on one thread
-                # (dem2d's optional helper thread off; results do not depend on it).
-                futs = {client.submit(execute, t, ident, *_one_core(*_how(t)), timeout,
+                futs = {client.submit(execute, t, ident, *_how(t), timeout,
                                       key=f"run-{k}-{t.engine}", pure=False): k
                         for k, t, ident in todo}
                 afters = {}

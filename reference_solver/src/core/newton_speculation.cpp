@@ -1,5 +1,8 @@
 #include "newton_speculation.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <exception>
 
 namespace dem2d {
@@ -59,6 +62,10 @@ void ColdTryAhead::cancel() {
 }
 
 void ColdTryAhead::work() {
+  // Idle priority: the try runs on a core nothing else wants (another run's core is not
+  // taken from it); when the stepper waits for it, the stepper's own core is free.
+  sched_param idle{};
+  pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);
   std::unique_lock<std::mutex> lock(m_);
   for (;;) {
     cv_.wait(lock, [this] { return job_ || stop_; });

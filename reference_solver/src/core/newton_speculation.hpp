@@ -2,7 +2,8 @@
 // newton_iterate's cold try (newton_core.hpp) starts from r = 0 and reads only the step's
 // problem (the table's geometry, the bodies' masses, q), which the sweeps do not change.
 // So once a step's Gauss-Seidel has run engine.reference.cold_try_after sweeps without
-// converging, the stepper copies the problem and a worker runs the cold try on the copy;
+// converging, the stepper copies the problem and a worker thread, at idle priority (it
+// takes only a core nothing else wants), runs the cold try on the copy;
 // if the sweeps and then the warm try fail, newton_solve takes its result instead of
 // running it: the same iterates as in turn (bit-identical), the wait hidden behind the
 // sweeps and the warm try. A step that converges cancels it: the worker stops before its

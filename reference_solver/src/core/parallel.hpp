@@ -37,8 +37,8 @@ class ThreadTeam {
 };
 
 // Threads this process may use: OMP_NUM_THREADS when it is a positive integer (the
-// convention numerical libraries follow; the runner sets 1 for side-by-side runs), else
-// the hardware's. Decides whether optional helper threads run (newton_speculation.hpp).
+// convention numerical libraries follow), else the hardware's. Decides whether optional
+// helper threads run (newton_speculation.hpp).
 int thread_budget();
 
 // f(b) for b = 0..n-1 in contiguous ranges, one per member (on this thread without a team).
