@@ -2,12 +2,11 @@
 // time, start time and the "timing" measurements).
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
-#include <thread>
 
 #include "helpers.hpp"
 #include "json.hpp"
+#include "parallel.hpp"
 #include "run.hpp"
 
 using namespace dem2d;
@@ -103,15 +102,7 @@ TEST(Determinism, RunJsonSaysWhereTheWallTimeWent) {
 // the same bits as run in turn: oedometer32's first 3 ms with the sweeps capped at 40, so
 // that Newton restarts cold on dozens of steps.
 TEST(Determinism, ColdTryAheadChangesNoBit) {
-  if (std::thread::hardware_concurrency() < 2) GTEST_SKIP() << "one core: the try runs in turn";
-  // the budget the helper thread needs, whatever the caller's OMP_NUM_THREADS
-  const char* omp = std::getenv("OMP_NUM_THREADS");
-  struct Restore {
-    bool had;
-    std::string value;
-    ~Restore() { if (had) setenv("OMP_NUM_THREADS", value.c_str(), 1); }
-  } restore{omp != nullptr, omp ? omp : ""};
-  unsetenv("OMP_NUM_THREADS");
+  if (thread_budget() < 2) GTEST_SKIP() << "one CPU: the try runs in turn";
   const std::string d = temp_dir();
   RunOptions o;
   o.scene = "scenes/oedometer32.toml";

@@ -1,8 +1,8 @@
 #include "parallel.hpp"
 
-#include <algorithm>
+#include <sched.h>
+
 #include <chrono>
-#include <cstdlib>
 
 namespace dem2d {
 
@@ -79,11 +79,8 @@ void ThreadTeam::barrier() {
 }
 
 int thread_budget() {
-  if (const char* e = std::getenv("OMP_NUM_THREADS")) {
-    char* end = nullptr;
-    const long n = std::strtol(e, &end, 10);
-    if (end != e && *end == '\0' && n > 0) return static_cast<int>(std::min<long>(n, 1 << 16));
-  }
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return CPU_COUNT(&set);
   return static_cast<int>(std::thread::hardware_concurrency());
 }
 

@@ -36,9 +36,8 @@ class ThreadTeam {
   std::condition_variable cv_;
 };
 
-// Threads this process may use: OMP_NUM_THREADS when it is a positive integer (the
-// convention numerical libraries follow), else the hardware's. Decides whether optional
-// helper threads run (newton_speculation.hpp).
+// CPUs this process may run on (its affinity mask: taskset, cgroup cpusets). Decides
+// whether the optional helper thread runs (newton_speculation.hpp).
 int thread_budget();
 
 // f(b) for b = 0..n-1 in contiguous ranges, one per member (on this thread without a team).
