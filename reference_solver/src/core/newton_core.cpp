@@ -195,7 +195,6 @@ NewtonTry newton_try(const FcSystem& s, std::vector<double> r, const NewtonKnobs
   std::vector<double> history(1 + std::max(0, k.nonmonotone), theta);  // the last merits
   std::vector<double> best_at;  // best residual after each iteration (stall test)
   StepSolver step;
-  double run_best = rres;
   out.last_iteration = first - 1;
   for (int it = first; out.finite && rres > k.tolerance && it <= last; ++it) {
     if (cancel && cancel->load(std::memory_order_relaxed)) {
@@ -257,7 +256,6 @@ NewtonTry newton_try(const FcSystem& s, std::vector<double> r, const NewtonKnobs
       break;
     }
     if (rres < out.best_res) out.best_res = rres, out.best = r;
-    run_best = std::min(run_best, rres);
     // The damping follows the line search, as a trust region would: full steps relax it
     // (eps / 4, down to reg_min: the step tends to Newton's), short or failed steps
     // tighten it (x 4, x 16, up to reg_max: the step shrinks towards a damped Jacobi one).
@@ -266,10 +264,10 @@ NewtonTry newton_try(const FcSystem& s, std::vector<double> r, const NewtonKnobs
     else if (t <= 0.125) eps = std::min(4.0 * eps, k.reg_max);
     // Stall: the best residual has not halved over the last stall_window iterations
     // (a frictional jam: the impulses grow, the residual stays).
-    best_at.push_back(run_best);
+    best_at.push_back(out.best_res);
     const int n = static_cast<int>(best_at.size());
     if (k.stall_window > 0 && n > k.stall_window &&
-        run_best > 0.5 * best_at[n - 1 - k.stall_window]) {
+        out.best_res > 0.5 * best_at[n - 1 - k.stall_window]) {
       out.stalled = true;
       break;
     }
@@ -279,14 +277,15 @@ NewtonTry newton_try(const FcSystem& s, std::vector<double> r, const NewtonKnobs
   return out;
 }
 
-bool cold_try_follows(const NewtonKnobs& k, const std::vector<double>& r0) {
-  return k.restart_cold && std::any_of(r0.begin(), r0.end(), [](double x) { return x != 0; });
-}
-
 // After iteration max(1, warm_iterations) (the test follows the iteration).
 int cold_try_first(const NewtonKnobs& k) { return std::max(1, k.warm_iterations) + 1; }
 
 namespace {
+// From a warm start (r0 not zero), with restart_cold.
+bool cold_try_follows(const NewtonKnobs& k, const std::vector<double>& r0) {
+  return k.restart_cold && std::any_of(r0.begin(), r0.end(), [](double x) { return x != 0; });
+}
+
 // The try's iterate to return: its last one unless an earlier one had a smaller residual
 // (also after a non-finite iterate).
 void finish(NewtonTry& t) {

@@ -60,10 +60,9 @@ NewtonTry newton_try(const FcSystem& s, std::vector<double> r, const NewtonKnobs
                      int last, bool check_start, const ResidualFn& residual,
                      const SweepFn& sweeps, const std::atomic<bool>* cancel = nullptr);
 
-// From a warm start (r0 not zero) with restart_cold, a cold try from r = 0 follows the warm
+// From a warm start (r not zero) with restart_cold, a cold try from r = 0 follows the warm
 // one if that ends unconverged at iteration cold_try_first(k) - 1. It does not depend on
 // the warm try: the stepper may run it beside Gauss-Seidel (newton_speculation.hpp).
-bool cold_try_follows(const NewtonKnobs& k, const std::vector<double>& r0);
 int cold_try_first(const NewtonKnobs& k);
 // The cold try from iteration `first`, if one was run beside: else r empty (run here).
 using ColdTryFn = std::function<NewtonTry(int first)>;

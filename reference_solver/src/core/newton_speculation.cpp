@@ -81,9 +81,7 @@ void ColdTryAhead::work() {
         const TableProblem p(c_, b_.data(), b_.size(), metric_, o_);
         t = newton_try(p.s, std::vector<double>(2 * c_.size(), 0.0), o_, first_,
                        o_.max_iterations, false, p.residual, p.sweeps, &cancel_);
-      } catch (const std::exception&) {
-        t = NewtonTry{};
-        t.cancelled = true;
+      } catch (const std::exception&) {  // t stays cancelled
       }
     }
     lock.lock();

@@ -265,7 +265,6 @@ void Stepper::solve(StepInfo& info) {
         return t;
       };
     info.newton = newton_solve(cs, b, nb, metric_, no, cold);
-    if (ahead_) ahead_->cancel();  // the warm try converged: the cold one was not needed
     if (info.newton.finite && !info.newton.converged) {
       // A second try, cold, with the natural map's rho halved: each converges steps the
       // other does not (measured on oedometer32's hard steps).
@@ -286,7 +285,7 @@ void Stepper::solve(StepInfo& info) {
       info.solve.residual = info.newton.residual;
     }
   }
-  if (ahead_) ahead_->cancel();  // Gauss-Seidel converged: no cold try needed
+  if (ahead_) ahead_->cancel();  // not taken: Gauss-Seidel or the warm try converged
   // c. Where Newton stops short (a residual floor of 2-4e-5 on hard steps, measured), a
   // pivoting method ends exactly; dense, so only up to pivot_contacts loaded contacts.
   if (info.solve.finite && !info.solve.converged && info.newton_ran && p_.pivot_contacts > 0) {
